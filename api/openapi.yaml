@@ -176,6 +176,54 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
           $ref: '#/components/responses/Unprocessable'
+  /analyses/curving:
+    post:
+      summary: Steady curving of the bogie (displacements, angles of attack, every wheel's contact patches, Y, Q, Y/Q).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/CurvingRequest'
+      responses:
+        '200':
+          description: The steady state (`cant_deficiency_mm`, `steady`, `wheelsets` leading first, each with `lateral_displacement_mm`, `angle_of_attack_mrad`, `left`, `right`).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CurvingReport'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+  /analyses/wheelset-contact:
+    post:
+      summary: The contact patches of one wheelset at a prescribed lateral shift, yaw and wheel load (elastic load split, creep per patch).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/WheelsetContactRequest'
+      responses:
+        '200':
+          description: The contacts (`roll_rad`, `approach_mm`, `left`, `right` with `patches`, `lateral_force_n`, `vertical_force_n`, `y_over_q`).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WheelsetContactReport'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
   /profiles:
     get:
       summary: The built-in profiles with their kind.
@@ -818,6 +866,110 @@ components:
         creep: {type: string, enum: [linear, she, polach, fastsim]}
         method: {type: string, enum: [linear, nonlinear, both]}
         support: {type: string, enum: [tangent, roller_rig]}
+    CurvingRequest:
+      type: object
+      required: [curve_radius_m, speed_m_s]
+      description: The fields of `railwear curving` as JSON (src/dynamics/analysis/curving.rs). A positive radius is a curve to the left.
+      additionalProperties: false
+      properties:
+        preset: {type: string, enum: [full-scale, roller-rig-1:5, roller-rig-1:5-ideal]}
+        wheel:
+          $ref: '#/components/schemas/ProfileSource'
+        rail:
+          $ref: '#/components/schemas/ProfileSource'
+        creep: {type: string, enum: [linear, she, polach, fastsim]}
+        curve_radius_m: {type: number, description: '|R| ≥ 50 m'}
+        cant_mm: {type: number, minimum: 0, maximum: 200}
+        speed_m_s: {type: number, minimum: 0.1, maximum: 150}
+        friction: {type: number, minimum: 0.001, maximum: 2}
+        duration_s: {type: number, minimum: 1, maximum: 20}
+    CurvingReport:
+      type: object
+      required: [cant_deficiency_mm, unbalanced_acceleration_m_s2, centre_of_gravity_height_m, steady, settled_after_s, wheelsets]
+      properties:
+        cant_deficiency_mm: {type: number}
+        unbalanced_acceleration_m_s2: {type: number}
+        centre_of_gravity_height_m: {type: number}
+        steady: {type: boolean}
+        settled_after_s: {type: number}
+        wheelsets:
+          type: array
+          items:
+            type: object
+            required: [lateral_displacement_mm, angle_of_attack_mrad, left, right]
+            properties:
+              lateral_displacement_mm: {type: number}
+              angle_of_attack_mrad: {type: number}
+              left:
+                $ref: '#/components/schemas/WheelReport'
+              right:
+                $ref: '#/components/schemas/WheelReport'
+    WheelReport:
+      type: object
+      required: [patches, lateral_force_n, vertical_force_n, y_over_q, approach_mm]
+      description: One wheel. Forces of the rail on the wheel; `lateral_force_n` positive to the left; `y_over_q` positive when the rail pushes the wheel toward the track centre.
+      properties:
+        patches:
+          type: array
+          items:
+            $ref: '#/components/schemas/PatchReport'
+        lateral_force_n: {type: number}
+        vertical_force_n: {type: number}
+        y_over_q: {type: number}
+        approach_mm: {type: number}
+    PatchReport:
+      type: object
+      required: [normal_n, contact_angle_rad, contact_y_wheel_mm, contact_y_rail_mm, penetration_mm, a_mm, b_mm, p_max_pa, fx_n, fy_n, mz_nmm, xi, eta, spin_per_m]
+      properties:
+        normal_n: {type: number}
+        contact_angle_rad: {type: number}
+        contact_y_wheel_mm: {type: number}
+        contact_y_rail_mm: {type: number}
+        penetration_mm: {type: number}
+        a_mm: {type: number}
+        b_mm: {type: number}
+        p_max_pa: {type: number}
+        fx_n: {type: number}
+        fy_n: {type: number}
+        mz_nmm: {type: number}
+        xi: {type: number}
+        eta: {type: number}
+        spin_per_m: {type: number}
+    WheelsetContactRequest:
+      type: object
+      required: [y_mm, vertical_load_n]
+      description: The fields of `railwear wheelset-contact` as JSON (src/dynamics/analysis/wheelset_contact.rs). `vertical_load_n` is per wheel.
+      additionalProperties: false
+      properties:
+        wheel:
+          $ref: '#/components/schemas/ProfileSource'
+        rail:
+          $ref: '#/components/schemas/ProfileSource'
+        gauge_mm: {type: number}
+        gauge_height_mm: {type: number}
+        flange_back_mm: {type: number}
+        wheel_radius_mm: {type: number}
+        rail_inclination: {type: string, enum: [none, '1:40', '1:20', '40', '20']}
+        roller_radius_mm: {type: number}
+        y_mm: {type: number, minimum: -30, maximum: 30}
+        yaw_mrad: {type: number, minimum: -100, maximum: 100}
+        vertical_load_n: {type: number, minimum: 0.001, maximum: 10000000}
+        speed_m_s: {type: number, minimum: 0.01, maximum: 300}
+        creep: {type: string, enum: [linear, she, polach, fastsim]}
+        friction: {type: number, minimum: 0.001, maximum: 2}
+    WheelsetContactReport:
+      type: object
+      required: [y_mm, yaw_mrad, roll_rad, approach_mm, creep, left, right]
+      properties:
+        y_mm: {type: number}
+        yaw_mrad: {type: number}
+        roll_rad: {type: number}
+        approach_mm: {type: number}
+        creep: {type: string}
+        left:
+          $ref: '#/components/schemas/WheelReport'
+        right:
+          $ref: '#/components/schemas/WheelReport'
     SimulateRequest:
       type: object
       required: [speed_m_s, duration_s]

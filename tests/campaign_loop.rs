@@ -114,10 +114,11 @@ fn curve_wears_the_flange_of_the_outer_wheel() {
     let right_curve = steps.last().unwrap().metrics.wheels;
     let m = |a: f64, b: f64| (a - b).abs() / b.abs();
     // To rounding: the mirrored runs differ in the last bits of the contact search and the
-    // strip sums, and the step chain (FASTSIM, wear, smoothing, new profile) carries that to
-    // ~1e-9 relative; a real asymmetry (a sign or a side mixed up) is of order one.
-    assert!(m(right_curve.left.max_depth_mm, left_curve.right.max_depth_mm) < 1e-8);
-    assert!(m(right_curve.right.max_depth_mm, left_curve.left.max_depth_mm) < 1e-8);
+    // strip sums, and the step chain (elastic load split, free-spin and Newton iterations,
+    // FASTSIM, wear, new profile) carries that to ~1.4e-8 relative; a real asymmetry (a sign
+    // or a side mixed up) is of order one.
+    assert!(m(right_curve.left.max_depth_mm, left_curve.right.max_depth_mm) < 1e-6);
+    assert!(m(right_curve.right.max_depth_mm, left_curve.left.max_depth_mm) < 1e-6);
     assert!(yl < -20.0, "outer (left) wheel: flange wear, peak at {yl} mm");
     assert!(yr > -20.0, "inner (right) wheel: tread wear, peak at {yr} mm");
 }

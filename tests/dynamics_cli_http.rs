@@ -117,8 +117,12 @@ fn simulate_json_has_time_histories_of_every_body_and_wheel() {
         for key in ["normal_n", "fx_n", "fy_n", "mz_nm", "contact_angle_rad"] {
             assert_eq!(w[key].as_array().unwrap().len(), t.len(), "{key}");
         }
-        // Normal load Q/cos δ ≥ Q (Q = 10893.75 kg · 9.81 / 2).
-        assert!(w["normal_n"][0].as_f64().unwrap() >= 10893.75 * 9.81 / 2.0);
+        // The patches carry the wheel load Q = 10893.75 kg · 9.81 / 2: Σ N·cos δ + s·Fy·sin δ = Q,
+        // with tread angles below 0.1 rad and |Fy| ≤ μN (μ = 0.3) the sum of the normal forces
+        // lies within Q·(1 ± 0.03)/cos δ.
+        let q = 10893.75 * 9.81 / 2.0;
+        let n = w["normal_n"][0].as_f64().unwrap();
+        assert!(n >= 0.97 * q && n <= 1.04 * q, "{n} vs Q {q}");
     }
     assert!(v["stats"]["accepted_steps"].as_u64().unwrap() > 0);
     assert!(v.get("final_amplitude_y1_m").is_some());

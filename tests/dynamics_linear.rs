@@ -1,8 +1,7 @@
 //! Linear checks of the dynamics: kinematic wavelengths (Klingel; rigid bogie), the
-//! Routh–Hurwitz critical speed of a restrained wheelset, and the analytic Jacobian against a
-//! finite-difference Jacobian of the nonlinear right-hand side.
+//! Routh–Hurwitz critical speed of a restrained wheelset, and the linearisation against closed
+//! forms (vertical balance with friction, gravitational stiffness).
 
-use railwear::dynamics::stability::eigen_modes;
 use railwear::dynamics::*;
 
 fn free_wheelset(lambda: f64, f: f64) -> Model<ConicalProfile, LinearCreep> {
@@ -210,33 +209,57 @@ fn routh_hurwitz_critical_speed_single_wheelset() {
     assert!(modes(&model, 1.01 * v_rh).unwrap()[0].real_per_s > 0.0);
 }
 
-/// Central-difference Jacobian of the nonlinear right-hand side at x = 0.
-fn fd_jacobian<G: WheelRailGeometry, C: CreepForceLaw>(
-    model: &Model<G, C>,
-    v: f64,
-) -> nalgebra::DMatrix<f64> {
-    let n = model.dim();
-    let mut a = nalgebra::DMatrix::zeros(n, n);
-    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-    for j in 0..n {
-        let h = 1e-7;
-        let mut xp = vec![0.0; n];
-        let mut xm = vec![0.0; n];
-        xp[j] = h;
-        xm[j] = -h;
-        model.rhs_at(v, 0.0, &xp, &mut fp).unwrap();
-        model.rhs_at(v, 0.0, &xm, &mut fm).unwrap();
-        for i in 0..n {
-            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
-        }
+/// The linearisation is the central-difference Jacobian of the full model, so it sees the
+/// model's vertical balance with friction: check it against the closed form for a free
+/// wheelset on conical wheels (knife-edge rails, contact angle δ = atan λ, no gravitational
+/// stiffness) with linear creep f11, f22 and no spin coefficients. Per wheel s = ±1:
+/// N·cos δ + s·Fy·sin δ = Q, so N = (Q − s·Fy·sin δ)/cos δ to first order, and the lateral
+/// force Fy·cos δ − s·N·sin δ = Fy/cos δ − s·Q·tan δ: with Fy = −f22·(ẏ/V − ψ)/cos δ the
+/// wheelset's lateral force is −2f22(ẏ/V − ψ)/cos²δ (the textbook model, which takes
+/// N = Q/cos δ, has 2f22 without the 1/cos²δ = 1 + λ²). Yaw: the longitudinal creep forces give
+/// −2f11·l0·λ·y/r0 − 2f11·l0²·ψ̇/V, and the contact points of the yawed wheelset, at
+/// x = s·r0·ψ·tan δ on each rail, lever the normal forces' lateral components −s·Q·tan δ into
+/// −2r0·Q·tan²δ·ψ.
+#[test]
+fn linear_jacobian_matches_the_closed_form_with_friction_in_the_vertical_balance() {
+    let (lambda, f11, f22, v) = (0.15f64, 8e6, 6e6, 30.0);
+    let mut model = free_wheelset(lambda, f11);
+    model.creep.f22 = f22;
+    let p = &model.params;
+    let (m, iz, q) = (p.wheelset_mass_kg, p.wheelset_yaw_inertia_kg_m2, p.wheel_load_n());
+    let (r0, l0) = (0.5, 0.75);
+    let c2 = 1.0 / (1.0 + lambda * lambda); // cos²δ
+    let a = model.linear_jacobian(v).unwrap();
+    let expected = [
+        ((1, 1), -2.0 * f22 / (c2 * v * m)),
+        ((1, 2), 2.0 * f22 / (c2 * m)),
+        ((1, 0), 0.0),
+        ((1, 3), 0.0),
+        ((3, 0), -2.0 * f11 * l0 * lambda / (r0 * iz)),
+        ((3, 3), -2.0 * f11 * l0 * l0 / (v * iz)),
+        ((3, 2), -2.0 * r0 * q * lambda * lambda / iz),
+        ((3, 1), 0.0),
+        ((0, 1), 1.0),
+        ((2, 3), 1.0),
+    ];
+    let scale = a.amax();
+    for ((i, j), want) in expected {
+        let got = a[(i, j)];
+        println!("A[{i},{j}] = {got:.6e}, closed form {want:.6e}");
+        assert!(
+            (got - want).abs() <= 1e-6 * scale + 1e-6 * want.abs(),
+            "A[{i},{j}] = {got:e}, expected {want:e}"
+        );
     }
-    a
+    // The textbook value (no friction in the vertical balance) is 2.25 % away: the check
+    // resolves the difference.
+    assert!((a[(1, 2)] - 2.0 * f22 / m).abs() > 0.02 * a[(1, 2)].abs());
 }
 
-/// A smooth, mirror-symmetric, non-conical geometry for the Jacobian check: rolling radius,
-/// contact angle and contact offset all vary with y (so the gravitational-stiffness,
-/// normal-load and lever-arm terms of the linearisation are exercised). The right side at y
-/// is the left side at −y.
+/// A smooth, mirror-symmetric, non-conical geometry: rolling radius, contact angle and contact
+/// offset all vary with y. Its linearisation has the symmetry of the centred wheelset: the
+/// lateral and yaw equations do not couple to the bogie frame's lateral position through the
+/// contacts, and the eigenvalues are those of the real matrix (conjugate pairs).
 struct CurvedProfile;
 
 impl CurvedProfile {
@@ -247,6 +270,7 @@ impl CurvedProfile {
             lateral_offset_m: -0.9 * y + 3.0 * y * y,
             wheel_transverse_curvature_per_m: 0.0,
             rail_transverse_curvature_per_m: 1.0 / 0.3,
+            ..Default::default()
         }
     }
 }
@@ -269,56 +293,45 @@ impl WheelRailGeometry for CurvedProfile {
     }
 }
 
-fn compare_eigenvalues<C: CreepForceLaw>(track: Track, v: f64, creep: C) {
-    let model = Model::new(
-        VehicleParams::full_scale(),
-        CurvedProfile,
-        creep,
-        track,
-        Configuration::Bogie,
-        None,
-    )
-    .unwrap();
-    // x = 0 is an equilibrium of the nonlinear model.
-    let mut f0 = vec![0.0; 12];
-    model.rhs_at(v, 0.0, &[0.0; 12], &mut f0).unwrap();
-    assert!(
-        f0.iter().all(|v| v.abs() < 1e-9),
-        "centred state is not an equilibrium: {f0:?}"
-    );
-    let a = model.linear_jacobian(v).unwrap();
-    let b = fd_jacobian(&model, v);
-    let scale = a.amax();
-    let diff = (&a - &b).amax();
-    println!("{track:?}: max |A − A_fd| = {diff:.3e} (max |A| = {scale:.3e})");
-    assert!(diff < 1e-6 * scale, "Jacobians differ by {diff}");
-    let ea = eigen_modes(a, v).unwrap();
-    let eb = eigen_modes(b, v).unwrap();
-    assert_eq!(ea.len(), eb.len());
-    for (x, y) in ea.iter().zip(&eb) {
-        let mag = x.real_per_s.hypot(x.imag_rad_s).max(1.0);
-        assert!(
-            (x.real_per_s - y.real_per_s).abs() < 1e-5 * mag
-                && (x.imag_rad_s - y.imag_rad_s).abs() < 1e-5 * mag,
-            "eigenvalue {x:?} vs finite-difference {y:?}"
-        );
-    }
-}
-
-/// The analytic linearisation must agree with a finite-difference Jacobian of the full
-/// nonlinear right-hand side (checks that the two were derived with the same signs).
+/// The centred state is an equilibrium of the nonlinear bogie on a smooth non-conical
+/// geometry (mirror symmetry), and the linearisation has the gravitational stiffness of the
+/// contact-angle slope: ∂F_y/∂y of one wheelset ≈ −2Q·dδ/dy/cos²δ (the lateral components
+/// −s·N·sin δ with N = Q/cos δ; creep adds nothing at ẏ = ψ = 0 to first order in the
+/// creep-free terms except through the spin of the small contact angle, which this law
+/// without spin coefficients ignores).
 #[test]
-fn eigenvalues_match_finite_difference_jacobian() {
-    // Kalker coefficients (ν = 0.25, circular patch c = 5 mm, G = 82 GPa), spin terms included.
-    let lin = LinearCreep::from_kalker(KalkerCoefficients::CIRCULAR_NU_025, 5e-3, 5e-3, 82e9).unwrap();
-    compare_eigenvalues(Track::Tangent, 30.0, lin);
-    compare_eigenvalues(Track::RollerRig, 30.0, lin);
-    // A nonlinear law (saturation; default finite-difference creep Jacobian at the spin
-    // creepage of the centred wheelset).
-    let sat = SaturatedCreep {
-        linear: lin,
-        friction_coefficient: 0.3,
+fn centred_bogie_is_an_equilibrium_with_gravitational_stiffness() {
+    let lin = LinearCreep {
+        f11: 8e6,
+        f22: 6e6,
+        f23: 0.0,
+        f33: 0.0,
     };
-    compare_eigenvalues(Track::Tangent, 30.0, sat);
-    compare_eigenvalues(Track::RollerRig, 12.0, sat);
+    for track in [Track::Tangent, Track::RollerRig] {
+        let model = Model::new(
+            VehicleParams::full_scale(),
+            CurvedProfile,
+            lin,
+            track,
+            Configuration::Bogie,
+            None,
+        )
+        .unwrap();
+        let v = 30.0;
+        let mut f0 = vec![0.0; 12];
+        model.rhs_at(v, 0.0, &[0.0; 12], &mut f0).unwrap();
+        assert!(
+            f0.iter().all(|v| v.abs() < 1e-9),
+            "centred state is not an equilibrium: {f0:?}"
+        );
+        let a = model.linear_jacobian(v).unwrap();
+        let p = &model.params;
+        let (m, q) = (p.wheelset_mass_kg, p.wheel_load_n());
+        let d0: f64 = 0.05;
+        let kgrav = -2.0 * q * 6.0 / d0.cos().powi(2);
+        let kps = -2.0 * p.primary_lateral_stiffness_n_m;
+        let got = a[(1, 0)] * m - kps;
+        println!("{track:?}: gravitational stiffness {got:.6e} N/m, closed form {kgrav:.6e}");
+        assert!((got / kgrav - 1.0).abs() < 1e-3, "{got} vs {kgrav}");
+    }
 }

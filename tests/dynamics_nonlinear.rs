@@ -232,19 +232,40 @@ fn steady_curving_pure_rolling_offset() {
     let expected = -r0 * l0 / (lambda * radius);
     println!("steady curving y = {y_end:.6e} m, pure rolling {expected:.6e} m");
     assert!((y_end / expected - 1.0).abs() < 2e-3);
-    // The recorded contacts: two wheels, nearly pure rolling (|ξ| below 1 % of the curving
-    // creepage scale l0/R = 7.5e-4 that the shift compensates), N = Q/cos δ, shift as the state.
+    // The recorded contacts: two wheels of one patch each, nearly pure rolling (|ξ| below 1 % of
+    // the curving creepage scale l0/R = 7.5e-4 that the shift compensates), shift as the state.
+    // Vertical loads: the normal-to-track part of weight and centrifugal force,
+    // 2Q·(cos θ + V²κ sin θ/g), split by the quasi-static transfer ΔQ = Q·a_cd·h/(g·l0) toward the
+    // outer (right) wheel of this left curve, a_cd = V²κ cos θ − g sin θ; each wheel's patch
+    // carries its load: N cos δ + s·Fy sin δ = Q_s (friction's vertical part from one
+    // fixed-point pass on F_y/N, whose change with N is weak).
     let last = h.contacts.last().unwrap();
     assert_eq!(h.contacts.len(), h.time_s.len());
     assert_eq!(last.len(), 2);
     let q = model.params.wheel_load_n();
+    let g = model.params.gravity_m_s2;
+    let (ql, qr) = model.wheel_loads_n(v);
+    let kappa = 1.0 / radius;
+    let a_cd = v * v * kappa * cant.cos() - g * cant.sin();
+    assert!((ql + qr - 2.0 * q * (cant.cos() + v * v * kappa * cant.sin() / g)).abs() < 1e-9 * q);
+    let dq = q * a_cd * model.params.centre_of_gravity_height_m / (g * l0);
+    assert!(((qr - ql) - 2.0 * dq).abs() < 1e-9 * q, "{ql} {qr} {dq}");
     for c in last {
+        assert_eq!(c.patches.len(), 1);
+        let p = &c.patches[0];
         println!(
-            "{:?}: ξ = {:.3e}, η = {:.3e}, N = {:.1} N",
-            c.side, c.creep_input.xi, c.creep_input.eta, c.creep_input.normal_load_n
+            "{:?}: ξ = {:.3e}, η = {:.3e}, N = {:.1} N, Q = {:.1} N",
+            c.side, p.creep_input.xi, p.creep_input.eta, p.creep_input.normal_load_n, c.vertical_force_n
         );
-        assert!(c.creep_input.xi.abs() < 0.01 * l0 / radius);
-        assert!((c.creep_input.normal_load_n - q / c.contact.contact_angle_rad.cos()).abs() < 1e-9 * q);
+        assert!(p.creep_input.xi.abs() < 0.01 * l0 / radius);
+        let qs = if c.side == WheelSide::Left { ql } else { qr };
+        assert_eq!(c.vertical_load_n, qs);
+        // One fixed-point pass on the ratio F_y/N: here 1.8e-4·Q from the balance.
+        assert!(
+            (c.vertical_force_n - qs).abs() < 1e-3 * q,
+            "{} vs {qs}",
+            c.vertical_force_n
+        );
         assert!((c.lateral_shift_m - y_end).abs() < 1e-15);
     }
 }

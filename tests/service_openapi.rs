@@ -226,6 +226,10 @@ async fn every_operation_answers_a_documented_status() {
             "/analyses/contact/normalised" => Some(r#"{"ux": 1, "uy": -2, "fx": 2, "fy": 1}"#),
             "/analyses/critical-speed" => Some(r#"{"preset": "full-scale", "method": "linear"}"#),
             "/analyses/simulate" => Some(r#"{"speed_m_s": 30, "duration_s": 0.2}"#),
+            "/analyses/curving" => {
+                Some(r#"{"curve_radius_m": 1000, "cant_mm": 100, "speed_m_s": 25, "duration_s": 2}"#)
+            }
+            "/analyses/wheelset-contact" => Some(r#"{"y_mm": 2.5, "yaw_mrad": 1, "vertical_load_n": 60000}"#),
             _ => None,
         };
         let mut rb = c.request(m.to_uppercase().parse().unwrap(), &url);

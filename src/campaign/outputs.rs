@@ -72,6 +72,27 @@ pub struct StepMetrics {
     /// Linear critical speed of the worn profiles, m/s (when requested).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub critical_speed_m_s: Option<f64>,
+    /// Largest Y/Q of the left and right wheels (both wheelsets, every condition and sample)
+    /// in the running that made this step; Y/Q in the Nadal sense (positive when the rail
+    /// pushes the wheel toward the track centre). Absent at step 0.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub y_over_q_max: Option<SidePair>,
+    /// How often this step was halved because the full step made a profile invalid (0: none).
+    #[serde(skip_serializing_if = "is_zero", default)]
+    pub step_halvings: u32,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
+}
+
+/// A value for each wheel side.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SidePair {
+    /// Left wheels.
+    pub left: f64,
+    /// Right wheels.
+    pub right: f64,
 }
 
 /// Campaign history.
@@ -227,6 +248,8 @@ pub(crate) fn step_metrics(
         rail: (!setup.v.roller_rig).then_some(rail),
         tan_gamma_e,
         critical_speed_m_s,
+        y_over_q_max: None,
+        step_halvings: 0,
     };
     let dist = WearDistribution {
         profiles: profiles

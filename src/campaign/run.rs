@@ -258,18 +258,25 @@ fn dyn_error(step: u32, e: DynamicsError) -> CampaignError {
     }
 }
 
-/// Wear depth per metre run (mm/m) of the three profiles for one running condition.
-#[allow(clippy::too_many_arguments)]
+/// What one running condition gives a step: the wear depth per metre run (mm/m) of the three
+/// profiles, and the largest Y/Q of each side's wheels over the recorded samples.
+pub(crate) struct ConditionWear {
+    pub(crate) rates: Vec<WearAccumulator>,
+    pub(crate) y_over_q_max: [f64; 2],
+}
+
+/// Wear depth per metre run of the three profiles for one running condition: the dynamics
+/// hands over every patch of every wheel at every sample ([`crate::dynamics::PatchContact`]:
+/// profile positions, angle, Hertz semi-axes, load and creepages); each patch's FASTSIM field
+/// wears the profiles at that patch's own position, spread over its own width.
 fn condition_wear(
     setup: &Setup,
     spec: &CampaignSpec,
     cond: &ResolvedCondition,
-    table: &ContactTable,
     geo: &TableGeometry,
-    h_axle: f64,
     step: u32,
     index: usize,
-) -> Result<Vec<WearAccumulator>, CampaignError> {
+) -> Result<ConditionWear, CampaignError> {
     let mut params = setup.v.params.clone();
     params.friction_coefficient = cond.friction;
     let sim = &spec.simulation;
@@ -323,7 +330,7 @@ fn condition_wear(
     };
     let t_start = sim.settle_s + 0.5 * sim.sample_dt_s;
     let mut recorded = 0usize;
-    let derail = |m: String| CampaignError::Derailment { step, message: m };
+    let mut y_over_q_max = [0.0f64; 2];
     let numerical = |m: String| CampaignError::Dynamics { step, message: m };
     for (t, contacts) in h.time_s.iter().zip(&h.contacts) {
         if *t < t_start {
@@ -331,52 +338,57 @@ fn condition_wear(
         }
         recorded += 1;
         for wc in contacts {
-            let ci = &wc.creep_input;
-            if ci.normal_load_n.is_nan() || ci.normal_load_n <= 0.0 {
-                continue;
-            }
-            // Axle-centre shift → table shift (y_axle = y_table + h·sin φ_table).
-            let ya = wc.lateral_shift_m * 1e3;
-            let mut yt = ya;
-            let mut row = table.at(yt).map_err(|e| derail(e.to_string()))?;
-            for _ in 0..3 {
-                yt = ya - h_axle * row.roll_rad.sin();
-                row = table.at(yt).map_err(|e| derail(e.to_string()))?;
-            }
-            let (side_row, sense, wheel_idx) = match wc.side {
-                WheelSide::Left => (row.left, LateralSense::Same, 0),
-                WheelSide::Right => (row.right, LateralSense::Opposite, 1),
+            let (sense, wheel_idx) = match wc.side {
+                WheelSide::Left => (LateralSense::Same, 0),
+                WheelSide::Right => (LateralSense::Opposite, 1),
             };
-            let (a, b) = model.creep.patch(ci).map_err(|e| numerical(e.0))?;
-            let input = FastsimInput {
-                a,
-                b,
-                normal: ci.normal_load_n,
-                mu: cond.friction,
-                g_mod: params.shear_modulus_pa,
-                nu: params.poisson_ratio,
-                xi: ci.xi,
-                eta: ci.eta,
-                phi: ci.phi_per_m,
-                bound: TractionBound::Parabolic,
-            };
-            let (_, field) = fastsim
-                .solve_with_field(&input)
-                .map_err(|e| numerical(e.to_string()))?;
-            let angle = side_row.contact_angle_rad.abs().min(1.55);
-            wheel_patch
-                .compute(field, cond.speed_m_s, &setup.v.wheel_law)
-                .map_err(|e| numerical(e.to_string()))?;
-            accs[wheel_idx]
-                .add_patch(side_row.contact_y_wheel_mm, angle, &wheel_patch, sense, w_wheel)
-                .map_err(|e| numerical(e.to_string()))?;
-            if spec.wear.wear_rail {
-                rail_patch
-                    .compute(field, cond.speed_m_s, &setup.v.rail_law)
+            y_over_q_max[wheel_idx] = y_over_q_max[wheel_idx].max(wc.y_over_q());
+            for p in &wc.patches {
+                let ci = &p.creep_input;
+                if ci.normal_load_n.is_nan() || ci.normal_load_n <= 0.0 || p.a_m <= 0.0 {
+                    continue;
+                }
+                let input = FastsimInput {
+                    a: p.a_m,
+                    b: p.b_m,
+                    normal: ci.normal_load_n,
+                    mu: cond.friction,
+                    g_mod: params.shear_modulus_pa,
+                    nu: params.poisson_ratio,
+                    xi: ci.xi,
+                    eta: ci.eta,
+                    phi: ci.phi_per_m,
+                    bound: TractionBound::Parabolic,
+                };
+                fastsim
+                    .solve_with_field(&input)
                     .map_err(|e| numerical(e.to_string()))?;
-                accs[2]
-                    .add_patch(side_row.contact_y_rail_mm, angle, &rail_patch, sense, w_rail)
+                // Wear reads the Hertzian pressure (the KTH map's), not the parabolic bound.
+                let field = fastsim.field_with_hertz_pressure(p.a_m, p.b_m, ci.normal_load_n);
+                let angle = p.contact.contact_angle_rad.abs().min(1.55);
+                // The patch's own width on the profile (2b across the contact plane).
+                let spread_mm = 2e3 * p.b_m * angle.cos();
+                wheel_patch
+                    .compute(field, cond.speed_m_s, &setup.v.wheel_law)
                     .map_err(|e| numerical(e.to_string()))?;
+                accs[wheel_idx]
+                    .add_patch_spread(
+                        p.contact.wheel_y_mm,
+                        angle,
+                        &wheel_patch,
+                        sense,
+                        w_wheel,
+                        spread_mm,
+                    )
+                    .map_err(|e| numerical(e.to_string()))?;
+                if spec.wear.wear_rail {
+                    rail_patch
+                        .compute(field, cond.speed_m_s, &setup.v.rail_law)
+                        .map_err(|e| numerical(e.to_string()))?;
+                    accs[2]
+                        .add_patch_spread(p.contact.rail_y_mm, angle, &rail_patch, sense, w_rail, spread_mm)
+                        .map_err(|e| numerical(e.to_string()))?;
+                }
             }
         }
     }
@@ -387,7 +399,10 @@ fn condition_wear(
     for a in &mut accs {
         a.scale(per_m);
     }
-    Ok(accs)
+    Ok(ConditionWear {
+        rates: accs,
+        y_over_q_max,
+    })
 }
 
 /// Run `spec` from the new profiles (or from `resume`) to its distance, calling `on_step` after
@@ -421,16 +436,21 @@ pub fn run(
         }
         None => (0, 0.0, setup.new_profiles.clone(), setup.zero_accs()?),
     };
-    let (mut table, mut geo, mut h_axle) = setup.table(&profiles, step)?;
+    let (mut table, mut geo, _) = setup.table(&profiles, step)?;
     let emit = |step: u32,
                 distance: f64,
                 profiles: &[(String, Profile)],
                 cumulative: &[WearAccumulator],
                 table: &ContactTable,
                 geo: &TableGeometry,
+                y_over_q: Option<[f64; 2]>,
+                halvings: u32,
                 on_step: &mut dyn FnMut(StepOutput) -> Control|
      -> Result<Control, CampaignError> {
-        let (metrics, dist) = step_metrics(&setup, spec, step, distance, profiles, cumulative, table, geo)?;
+        let (mut metrics, dist) =
+            step_metrics(&setup, spec, step, distance, profiles, cumulative, table, geo)?;
+        metrics.y_over_q_max = y_over_q.map(|[left, right]| super::outputs::SidePair { left, right });
+        metrics.step_halvings = halvings;
         let names = profiles.iter().map(|(n, _)| n.clone());
         let checkpoint = Checkpoint {
             step,
@@ -453,7 +473,17 @@ pub fn run(
         distance_m: distance,
     };
     if resume.is_none()
-        && emit(step, distance, &profiles, &cumulative, &table, &geo, on_step)? == Control::Stop
+        && emit(
+            step,
+            distance,
+            &profiles,
+            &cumulative,
+            &table,
+            &geo,
+            None,
+            0,
+            on_step,
+        )? == Control::Stop
     {
         return Ok(end(EndStatus::Stopped, step, distance));
     }
@@ -479,19 +509,23 @@ pub fn run(
         }
         let next = step + 1;
         // (b)-(c) per condition, in parallel; summed in order (deterministic).
-        let per_cond: Vec<Result<Vec<WearAccumulator>, CampaignError>> = setup
+        let per_cond: Vec<Result<ConditionWear, CampaignError>> = setup
             .v
             .conditions
             .par_iter()
             .enumerate()
-            .map(|(i, c)| condition_wear(&setup, spec, c, &table, &geo, h_axle, next, i))
+            .map(|(i, c)| condition_wear(&setup, spec, c, &geo, next, i))
             .collect();
         let mut rate = setup.zero_accs()?;
+        let mut y_over_q = [0.0f64; 2];
         for (c, r) in setup.v.conditions.iter().zip(per_cond) {
-            let accs = r?;
-            for (tot, a) in rate.iter_mut().zip(&accs) {
+            let cw = r?;
+            for (tot, a) in rate.iter_mut().zip(&cw.rates) {
                 tot.add_scaled(a, c.share)
                     .map_err(|e| CampaignError::Spec(wear_field(e)))?;
+            }
+            for (m, v) in y_over_q.iter_mut().zip(cw.y_over_q_max) {
+                *m = m.max(v);
             }
         }
         // (d) step distance and update.
@@ -502,19 +536,34 @@ pub fn run(
         if remaining - step_m <= total * 1e-12 {
             step_m = remaining;
         }
-        let mut worn = Vec::with_capacity(3);
-        for (k, (name, p)) in profiles.iter().enumerate() {
-            if k == 2 && !spec.wear.wear_rail {
-                worn.push((name.clone(), p.clone()));
-                continue;
+        // A step whose worn profile is invalid, or whose contact table cannot be computed, is
+        // halved up to MAX_STEP_HALVINGS times before the campaign stops with that error.
+        let mut halvings = 0;
+        let (worn, next_table) = loop {
+            match worn_profiles(&setup, spec, &profiles, &rate, step_m, &opts, next) {
+                Ok(r) => break r,
+                Err(_) if halvings < MAX_STEP_HALVINGS => {
+                    halvings += 1;
+                    step_m *= 0.5;
+                }
+                Err(e) => {
+                    return Err(match e {
+                        CampaignError::WornProfile {
+                            step,
+                            profile,
+                            message,
+                        } => CampaignError::WornProfile {
+                            step,
+                            profile,
+                            message: format!(
+                                "{message} (also with the step shortened {MAX_STEP_HALVINGS} times to {step_m:.4e} m)"
+                            ),
+                        },
+                        other => other,
+                    });
+                }
             }
-            let w = apply_wear(p, &rate[k], step_m, &opts).map_err(|e| CampaignError::WornProfile {
-                step: next,
-                profile: name.clone(),
-                message: e.to_string(),
-            })?;
-            worn.push((name.clone(), w));
-        }
+        };
         for (c, r) in cumulative.iter_mut().zip(&rate) {
             c.add_scaled(r, step_m)
                 .map_err(|e| CampaignError::Spec(wear_field(e)))?;
@@ -526,10 +575,56 @@ pub fn run(
             distance + step_m
         };
         step = next;
-        (table, geo, h_axle) = setup.table(&profiles, step)?;
+        (table, geo) = next_table;
         // (e) metrics.
-        if emit(step, distance, &profiles, &cumulative, &table, &geo, on_step)? == Control::Stop {
+        if emit(
+            step,
+            distance,
+            &profiles,
+            &cumulative,
+            &table,
+            &geo,
+            Some(y_over_q),
+            halvings,
+            on_step,
+        )? == Control::Stop
+        {
             return Ok(end(EndStatus::Stopped, step, distance));
         }
     }
+}
+
+/// The worn profiles of a step and their contact table and dynamics geometry.
+type WornStep = (Vec<(String, Profile)>, (ContactTable, TableGeometry));
+
+/// How often a step is halved before an invalid worn profile stops the campaign.
+const MAX_STEP_HALVINGS: u32 = 4;
+
+/// The profiles after `step_m` of wear at `rate`, and their contact table: the error names the
+/// profile that became invalid or the table that failed.
+#[allow(clippy::too_many_arguments)]
+fn worn_profiles(
+    setup: &Setup,
+    spec: &CampaignSpec,
+    profiles: &[(String, Profile)],
+    rate: &[WearAccumulator],
+    step_m: f64,
+    opts: &UpdateOptions,
+    next: u32,
+) -> Result<WornStep, CampaignError> {
+    let mut worn = Vec::with_capacity(3);
+    for (k, (name, p)) in profiles.iter().enumerate() {
+        if k == 2 && !spec.wear.wear_rail {
+            worn.push((name.clone(), p.clone()));
+            continue;
+        }
+        let w = apply_wear(p, &rate[k], step_m, opts).map_err(|e| CampaignError::WornProfile {
+            step: next,
+            profile: name.clone(),
+            message: e.to_string(),
+        })?;
+        worn.push((name.clone(), w));
+    }
+    let (t, g, _) = setup.table(&worn, next)?;
+    Ok((worn, (t, g)))
 }

@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod contact;
+pub mod curving;
 pub mod dynamics;
 pub mod geometry;
 pub mod run;
@@ -40,6 +41,10 @@ pub enum Command {
     Simulate(dynamics::SimulateArgs),
     /// Run a wear campaign (dynamics → wear → profile update → …) from a JSON spec.
     Run(run::RunArgs),
+    /// The contact patches of a wheelset at a given lateral shift, yaw and wheel load.
+    WheelsetContact(curving::WheelsetContactArgs),
+    /// The bogie's steady state in a curve: displacements, angles of attack, patches, Y/Q.
+    Curving(curving::CurvingArgs),
 }
 
 /// Flags of `railwear serve`.
@@ -121,6 +126,8 @@ pub fn main() -> ExitCode {
         Command::CriticalSpeed(args) => dynamics::run_critical_speed(args),
         Command::Simulate(args) => dynamics::run_simulate(args),
         Command::Run(args) => run::run_campaign(args),
+        Command::WheelsetContact(args) => curving::run_wheelset_contact(args),
+        Command::Curving(args) => curving::run_curving(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -487,6 +487,23 @@ impl Fastsim {
         Ok((r, &self.field))
     }
 
+    /// After [`Fastsim::solve_with_field`]: replace the field's pressure by Hertz's ellipsoidal
+    /// distribution p0·√(1 − x²/a² − y²/b²), p0 = 3N/(2πab) (Johnson 1985 eq. 4.25), for the
+    /// patch of semi-axes `a`, `b` (m) under `normal` (N), and return the field. The tractions
+    /// and the slip keep the bound they were solved with (Kalker's parabolic one by default):
+    /// the parabolic bound exists to make FASTSIM's totals right, but its peak is 4/3 of
+    /// Hertz's, and the wear maps (KTH: Jendel 2002, Wear 253) are drawn in the Hertzian
+    /// contact pressure.
+    pub fn field_with_hertz_pressure(&mut self, a: f64, b: f64, normal: f64) -> &CellField {
+        let p0 = 1.5 * normal / (std::f64::consts::PI * a * b);
+        let f = &mut self.field;
+        for ((p, &x), &y) in f.pressure.iter_mut().zip(&f.x).zip(&f.y) {
+            let u = 1.0 - (x / a).powi(2) - (y / b).powi(2);
+            *p = if u > 0.0 { p0 * u.sqrt() } else { 0.0 };
+        }
+        &self.field
+    }
+
     /// Kalker's normalised problem (Kalker 1982): unit circle, traction bound 1 − x² − y²
     /// (parabolic) or √(1 − x² − y²) (elliptic), adhesion slope −(ux − fx·y, uy + fy·x) per unit
     /// rolling distance; returns the normalised totals (Tx, Ty) = F/(μN).

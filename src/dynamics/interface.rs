@@ -2,9 +2,8 @@
 //! ([`WheelRailGeometry`]) and tangential contact ([`CreepForceLaw`]).
 //!
 //! The geometry module's `ContactTable` and the contact module's creep laws (FASTSIM,
-//! Shen–Hedrick–Elkins, Polach) will be connected through adapters implementing these traits
-//! (written later, outside this module). Here are the self-contained implementations the tests
-//! use: [`ConicalProfile`] (Δr = 2λy, Klingel's classical case) and [`LinearCreep`] (Kalker's
+//! Shen–Hedrick–Elkins, Polach) implement them in [`super::table_geometry`] and
+//! [`super::creep_adapter`]. Here are the self-contained implementations the tests use: [`ConicalProfile`] (Δr = 2λy, Klingel's classical case) and [`LinearCreep`] (Kalker's
 //! linear theory with given coefficients), plus [`SaturatedCreep`] (linear creep with
 //! Johnson–Vermeulen saturation of the resultant, so that limit cycles are bounded).
 //!
@@ -18,16 +17,18 @@ use crate::error::check_range;
 use serde::{Deserialize, Serialize};
 
 /// Which wheel of a wheelset.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WheelSide {
     /// Left wheel, at y = +l0 (y points to the left, see the module docs).
+    #[default]
     Left,
     /// Right wheel, at y = −l0.
     Right,
 }
 
-/// Contact quantities of one wheel at a given lateral shift of the wheelset.
+/// One contact of one wheel at a given lateral shift of the wheelset (one element of its
+/// [`ContactSet`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ContactPoint {
     /// Rolling radius at the contact point, m.
@@ -42,17 +43,158 @@ pub struct ContactPoint {
     pub wheel_transverse_curvature_per_m: f64,
     /// Transverse curvature of the rail/roller profile at the contact, 1/m (convex positive).
     pub rail_transverse_curvature_per_m: f64,
+    /// Transverse curvature sum of the equivalent Hertz ellipse, 1/m, when the geometry
+    /// measures it (the contact table: the larger of the pointwise sum and the gap's secant
+    /// curvature); `None`: the pointwise sum of the two fields above.
+    #[serde(default)]
+    pub transverse_curvature_sum_per_m: Option<f64>,
+    /// Vertical undeformed gap of this contact above the wheel's lowest one, m (0 for a
+    /// single contact).
+    #[serde(default)]
+    pub gap_m: f64,
+    /// Contact point on the wheel profile (profile y, canonical orientation), mm; 0 when the
+    /// geometry has no profiles (analytic models).
+    #[serde(default)]
+    pub wheel_y_mm: f64,
+    /// Contact point on the rail/roller profile, mm; 0 for analytic models.
+    #[serde(default)]
+    pub rail_y_mm: f64,
+}
+
+impl ContactPoint {
+    /// Transverse curvature sum used by Hertz, 1/m.
+    pub fn transverse_curvature_sum(&self) -> f64 {
+        self.transverse_curvature_sum_per_m
+            .unwrap_or(self.wheel_transverse_curvature_per_m + self.rail_transverse_curvature_per_m)
+    }
+}
+
+impl crate::geometry::Blend for ContactPoint {
+    fn key_mm(&self) -> f64 {
+        self.wheel_y_mm
+    }
+    fn gap(&self) -> f64 {
+        self.gap_m
+    }
+    fn with_gap(mut self, gap: f64) -> Self {
+        self.gap_m = gap;
+        self
+    }
+    fn lerp(&self, o: &Self, t: f64) -> Self {
+        let l = |a: f64, b: f64| a + t * (b - a);
+        ContactPoint {
+            rolling_radius_m: l(self.rolling_radius_m, o.rolling_radius_m),
+            contact_angle_rad: l(self.contact_angle_rad, o.contact_angle_rad),
+            lateral_offset_m: l(self.lateral_offset_m, o.lateral_offset_m),
+            wheel_transverse_curvature_per_m: l(
+                self.wheel_transverse_curvature_per_m,
+                o.wheel_transverse_curvature_per_m,
+            ),
+            rail_transverse_curvature_per_m: l(
+                self.rail_transverse_curvature_per_m,
+                o.rail_transverse_curvature_per_m,
+            ),
+            transverse_curvature_sum_per_m: match (
+                self.transverse_curvature_sum_per_m,
+                o.transverse_curvature_sum_per_m,
+            ) {
+                (Some(a), Some(b)) => Some(l(a, b)),
+                _ => None,
+            },
+            gap_m: l(self.gap_m, o.gap_m),
+            wheel_y_mm: l(self.wheel_y_mm, o.wheel_y_mm),
+            rail_y_mm: l(self.rail_y_mm, o.rail_y_mm),
+        }
+    }
+}
+
+/// Largest number of contacts of one wheel in a [`ContactSet`].
+pub const MAX_CONTACTS: usize = 6;
+
+/// The separate contacts of one wheel at one lateral shift (tread, second tread point, flange
+/// root or flank), without allocation. When more than [`MAX_CONTACTS`] are pushed the ones with
+/// the largest gaps are dropped.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactSet {
+    len: usize,
+    points: [ContactPoint; MAX_CONTACTS],
+}
+
+impl ContactSet {
+    /// A set of one contact.
+    pub fn single(c: ContactPoint) -> Self {
+        let mut s = Self::default();
+        s.push(c);
+        s
+    }
+
+    /// Remove every contact.
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Add a contact (keeping the [`MAX_CONTACTS`] lowest gaps).
+    pub fn push(&mut self, c: ContactPoint) {
+        if self.len < MAX_CONTACTS {
+            self.points[self.len] = c;
+            self.len += 1;
+            return;
+        }
+        let (k, worst) = self
+            .points
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |acc, (k, p)| {
+                if p.gap_m > acc.1 { (k, p.gap_m) } else { acc }
+            });
+        if c.gap_m < worst {
+            self.points[k] = c;
+        }
+    }
+
+    /// The contacts.
+    pub fn as_slice(&self) -> &[ContactPoint] {
+        &self.points[..self.len]
+    }
+
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True without contacts.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The contact with the smallest gap (the rigid contact point).
+    pub fn lowest(&self) -> Option<&ContactPoint> {
+        self.as_slice().iter().min_by(|a, b| a.gap_m.total_cmp(&b.gap_m))
+    }
 }
 
 /// Wheelset-on-rails contact geometry as a function of the lateral displacement of the
 /// wheelset relative to the track (or rollers), y in m (positive to the left).
 ///
-/// The geometry module's `ContactTable` (interpolated in y) is the production implementation,
-/// through an adapter written outside this module; [`ConicalProfile`] is the analytic one.
+/// The geometry module's `ContactTable` is the production implementation
+/// ([`super::table_geometry::TableGeometry`]); [`ConicalProfile`] is the analytic one.
 pub trait WheelRailGeometry {
-    /// Contact quantities of wheel `side` at lateral shift `y_m`; an error when `y_m` is
+    /// The lowest (rigid) contact of wheel `side` at lateral shift `y_m`; an error when `y_m` is
     /// outside the geometry's range (e.g. beyond a contact table: flange climbing).
     fn contact(&self, side: WheelSide, y_m: f64) -> Result<ContactPoint, GeometryError>;
+    /// Every separate contact of wheel `side` at `y_m` into `out` (cleared first). The default
+    /// is the single [`WheelRailGeometry::contact`].
+    fn contacts(&self, side: WheelSide, y_m: f64, out: &mut ContactSet) -> Result<(), GeometryError> {
+        out.clear();
+        out.push(self.contact(side, y_m)?);
+        Ok(())
+    }
+    /// True when [`WheelRailGeometry::contacts`] always returns one contact (the analytic
+    /// linearisation then applies; otherwise the linear analysis differentiates the full
+    /// model numerically).
+    fn single_contact(&self) -> bool {
+        true
+    }
     /// Roll angle of the wheelset at lateral shift `y_m`, rad (positive: left wheel up).
     /// Not used by the equations of motion (contact angles are relative to the track plane);
     /// for output and adapters.
@@ -166,8 +308,7 @@ impl WheelRailGeometry for ConicalProfile {
             contact_angle_rad: self.delta0(),
             // The rail stays at ±l0; the wheelset centre moved by y.
             lateral_offset_m: -s * y_m,
-            wheel_transverse_curvature_per_m: 0.0,
-            rail_transverse_curvature_per_m: 0.0,
+            ..Default::default()
         })
     }
 
@@ -203,14 +344,12 @@ pub struct CreepInput {
     pub eta: f64,
     /// Spin creepage φ, 1/m.
     pub phi_per_m: f64,
-    /// Wheel rolling radius (longitudinal wheel curvature = 1/r), m.
-    pub wheel_rolling_radius_m: f64,
-    /// Longitudinal curvature of the rail, 1/m: 0 on track, 1/R_roller on a roller rig.
-    pub rail_longitudinal_curvature_per_m: f64,
-    /// Transverse curvature of the wheel at the contact, 1/m.
-    pub wheel_transverse_curvature_per_m: f64,
-    /// Transverse curvature of the rail/roller at the contact, 1/m.
-    pub rail_transverse_curvature_per_m: f64,
+    /// Sum of the two bodies' curvatures in the rolling direction, 1/m (Hertz's 2A): the
+    /// wheel's normal curvature along its circumference at a contact of angle δ is cos δ/r
+    /// (Meusnier), plus cos δ/R_roller on a roller rig, 0 for a rail.
+    pub longitudinal_curvature_sum_per_m: f64,
+    /// Sum of the transverse curvatures, 1/m (Hertz's 2B; the equivalent ellipse's).
+    pub transverse_curvature_sum_per_m: f64,
     /// Forward speed V, m/s (for laws whose coefficients depend on it).
     pub speed_m_s: f64,
 }
@@ -236,8 +375,8 @@ pub struct CreepError(pub String);
 /// Sign convention: forces of the rail on the wheel, opposing the creepage for a passive law
 /// (Kalker linear: Fx = −f11ξ, Fy = −f22η − f23φ, Mz = f23η − f33φ). Implementations own their
 /// material data (G, ν, μ) and compute their own Hertz patch from the curvatures in
-/// [`CreepInput`]. The adapter for the contact module's creep laws (FASTSIM, SHE, Polach) is
-/// written later outside this module. Called 4 times per right-hand-side evaluation of the
+/// [`CreepInput`]; [`super::creep_adapter::ContactCreep`] adapts the contact module's laws
+/// (FASTSIM, SHE, Polach). Called 4 times per right-hand-side evaluation of the
 /// bogie model, so implementations should not allocate.
 pub trait CreepForceLaw {
     /// Creep forces for `input`.

@@ -38,11 +38,16 @@
 //!   roller's own rotation about the lateral axis, projected on the normal — "roller surface
 //!   speed in the creepages", Jaschinski et al. 1999) and 0 on track.
 //!
-//! Normal force: N = Q/cos δ, with the static wheel load Q = axle_load_mass·g/2 carried as the
-//! vertical component (load transfer neglected); its lateral component −s·Q·tan δ acts on the
-//! wheel (the gravitational stiffness comes from the difference of the two contact angles).
-//! Creep forces (Fx, Fy, Mz) = law(N, ξ, η, φ) act in the contact plane; their wheelset-frame
-//! components are Fx, Fy·cos δ and Mz·cos δ about the vertical.
+//! Normal forces: each wheel touches its rail in one or more patches (the geometry's contact
+//! set); the patches share one elastic vertical approach whose Hertz loads carry the wheel's
+//! vertical load Q, friction's vertical part included (`wheel`: CONTACT's prescribed-force
+//! problem). Q is the static load axle_load_mass·g/2, in a curve with the normal component of
+//! weight and centrifugal force and the quasi-static transfer ΔQ = m_axle·a_cd·h/(2 l0) to the
+//! outer wheel. Each patch's normal force has the lateral component −s·N·sin δ (the
+//! gravitational stiffness, and in flange contact the flange force). Every creepage below is
+//! per patch, with that patch's r, δ and l; creep forces (Fx, Fy, Mz) = law(N, ξ, η, φ) act in
+//! its contact plane; their wheelset-frame components are Fx, Fy·cos δ and Mz·cos δ about the
+//! vertical.
 //!
 //! Contact position of a yawed wheelset (wheelset frame, small ψ): the contact is where the
 //! normals of wheel and rail (roller) coincide. For a rail (κ_r = 0) it lies at
@@ -52,9 +57,9 @@
 //! destabilising yaw moment 2Q·l²·ψ/(R + r) on the rig). These are the paper's R_rx terms.
 //!
 //! Wheelset loads (wheelset frame, then rotated by ψ into the track frame):
-//! - F_y = Σ (Fy·cos δ − s·Q·tan δ) + F_flange, F_x = Σ (Fx + Q·β),
+//! - F_y = Σ (Fy·cos δ − s·N·sin δ) + F_flange, F_x = Σ (Fx + N·cos δ·β), over every patch,
 //!   lateral track force F_y·cos ψ + F_x·sin ψ;
-//! - M_z = Σ [x_c·(Fy·cos δ − s·Q·tan δ) − s·l·(Fx + Q·β) + Mz·cos δ].
+//! - M_z = Σ [x_c·(Fy·cos δ − s·N·sin δ) − s·l·(Fx + N·cos δ·β) + Mz·cos δ].
 //!
 //! # Suspension (eqs. 9–12 re-derived)
 //!
@@ -73,6 +78,8 @@
 #![deny(missing_docs)]
 
 pub mod adapters;
+pub mod analysis;
+pub mod creep_adapter;
 pub mod excitation;
 pub mod interface;
 pub mod model;
@@ -80,11 +87,14 @@ pub mod ode;
 pub mod params;
 pub mod scaling;
 pub mod stability;
+pub mod table_geometry;
+pub mod wheel;
 
 pub use excitation::{IrregularitySpec, SpeedProgram, TrackIrregularity};
 pub use interface::{
-    ConicalProfile, ContactPoint, CreepError, CreepForceLaw, CreepForces, CreepInput, GeometryError,
-    KalkerCoefficients, LinearCreep, SaturatedCreep, WheelRailGeometry, WheelSide, circular_hertz_radius,
+    ConicalProfile, ContactPoint, ContactSet, CreepError, CreepForceLaw, CreepForces, CreepInput,
+    GeometryError, KalkerCoefficients, LinearCreep, MAX_CONTACTS, SaturatedCreep, WheelRailGeometry,
+    WheelSide, circular_hertz_radius,
 };
 pub use model::{
     BOGIE_STATES, Configuration, Model, ModelAtSpeed, Track, WHEELSET_STATES, WheelContact, WheelsetSupport,
@@ -97,6 +107,7 @@ pub use stability::{
     NonlinearOptions, RampDownResult, bifurcation_diagram, critical_speed_linear, critical_speed_nonlinear,
     modes, ramp_down,
 };
+pub use wheel::PatchContact;
 
 use crate::FieldError;
 use serde::{Deserialize, Serialize};
@@ -248,6 +259,12 @@ pub fn simulate<G: WheelRailGeometry, C: CreepForceLaw>(
 impl<T: WheelRailGeometry + ?Sized> WheelRailGeometry for &T {
     fn contact(&self, side: WheelSide, y_m: f64) -> Result<ContactPoint, GeometryError> {
         (**self).contact(side, y_m)
+    }
+    fn contacts(&self, side: WheelSide, y_m: f64, out: &mut ContactSet) -> Result<(), GeometryError> {
+        (**self).contacts(side, y_m, out)
+    }
+    fn single_contact(&self) -> bool {
+        (**self).single_contact()
     }
     fn roll_angle(&self, y_m: f64) -> f64 {
         (**self).roll_angle(y_m)

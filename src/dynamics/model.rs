@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use super::DynamicsError;
 use super::excitation::{IrregularitySpec, SpeedProgram, TrackIrregularity};
-use super::interface::{ContactPoint, CreepForceLaw, CreepForces, CreepInput, WheelRailGeometry, WheelSide};
+use super::interface::{ContactSet, CreepForceLaw, WheelRailGeometry, WheelSide};
 use super::ode::OdeSystem;
 use super::params::VehicleParams;
+use super::wheel::{PatchContact, WheelLoads as WheelLoadsOut, WheelState, wheel_loads};
 use crate::FieldError;
 use crate::error::check_range;
 
@@ -100,41 +101,51 @@ struct WheelsetLoads {
     mz: f64,
 }
 
-/// State of one wheel/rail contact at one instant (for wear post-processing and output).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// State of one wheel's contact at one instant: its load, its resultant forces and every
+/// patch (for wear post-processing and output).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct WheelContact {
     /// Which wheel of its wheelset.
     pub side: WheelSide,
     /// Lateral shift of the wheelset relative to the rails (irregularity removed), m.
     pub lateral_shift_m: f64,
-    /// Contact geometry at that shift.
-    pub contact: ContactPoint,
-    /// Longitudinal position of the contact relative to the axle (yawed wheelset), m.
-    pub longitudinal_position_m: f64,
-    /// Normal load, creepages and curvatures passed to the creep law.
-    pub creep_input: CreepInput,
-    /// Creep forces returned by it (contact-plane axes, on the wheel).
-    pub forces: CreepForces,
+    /// Vertical load Q of this wheel (static load with the quasi-static transfer of a curve), N.
+    pub vertical_load_n: f64,
+    /// Vertical elastic approach of the wheel (shared by its patches), m.
+    pub approach_m: f64,
+    /// Lateral force Y of the rail on the wheel, wheelset frame, positive to the left, N.
+    pub lateral_force_n: f64,
+    /// Vertical force of the rail on the wheel, N (= Q within the solver's tolerance).
+    pub vertical_force_n: f64,
+    /// Rolling radius of the wheelset's free spin (it turns at V/r), m: the radius at which the
+    /// longitudinal creep forces of its wheels have no net torque about the axle.
+    pub spin_radius_m: f64,
+    /// Every contact patch of this wheel, lowest gap first as the geometry gave them.
+    pub patches: Vec<PatchContact>,
 }
 
-impl Default for WheelContact {
-    fn default() -> Self {
-        Self {
-            side: WheelSide::Left,
-            lateral_shift_m: 0.0,
-            contact: ContactPoint::default(),
-            longitudinal_position_m: 0.0,
-            creep_input: CreepInput::default(),
-            forces: CreepForces::default(),
+impl WheelContact {
+    /// Y/Q in the Nadal sense: the lateral force of the rail pushing this wheel toward the
+    /// track centre (the flange force) over its vertical force; positive when flanging.
+    pub fn y_over_q(&self) -> f64 {
+        let s = match self.side {
+            WheelSide::Left => 1.0,
+            WheelSide::Right => -1.0,
+        };
+        if self.vertical_force_n > 0.0 {
+            -s * self.lateral_force_n / self.vertical_force_n
+        } else {
+            0.0
         }
     }
-}
 
-type Lin = [f64; 4];
-
-fn axpy(acc: &mut Lin, a: f64, x: &Lin) {
-    for i in 0..4 {
-        acc[i] += a * x[i];
+    /// The most loaded patch, if any.
+    pub fn main_patch(&self) -> Option<&PatchContact> {
+        self.patches.iter().max_by(|a, b| {
+            a.creep_input
+                .normal_load_n
+                .total_cmp(&b.creep_input.normal_load_n)
+        })
     }
 }
 
@@ -236,6 +247,26 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         }
     }
 
+    /// Vertical loads (left, right) of a wheelset at speed `v` on curvature `kc` with cant
+    /// `cant` (rad): the normal-to-track component of weight and centrifugal force, shared with
+    /// the quasi-static transfer ΔQ = m_axle·a_cd·h/(2 l0) toward the outer wheel (a_cd the
+    /// unbalanced lateral acceleration, h = [`VehicleParams::centre_of_gravity_height_m`]).
+    pub fn wheel_loads_n(&self, v: f64) -> (f64, f64) {
+        let p = &self.params;
+        let (kc, cant) = self.track_curvature();
+        let q = p.wheel_load_n();
+        let g = p.gravity_m_s2;
+        if kc == 0.0 || g <= 0.0 {
+            return (q, q);
+        }
+        let (sc, cc) = cant.sin_cos();
+        let base = q * (cc + v * v * kc * sc / g);
+        let a_cd = v * v * kc * cc - g * sc;
+        let l0 = self.geometry.contact_half_distance();
+        let dq = q * a_cd * p.centre_of_gravity_height_m / (g * l0);
+        (base - dq, base + dq)
+    }
+
     /// Contact loads on one wheelset (see the module docs of `dynamics` for every term).
     #[allow(clippy::too_many_arguments)]
     fn wheelset_loads(
@@ -256,50 +287,84 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         let yr = y - yt;
         let psr = psi - dyt;
         let geo = &self.geometry;
+        let (ql, qr) = self.wheel_loads_n(v);
+        let e_star = self.params.shear_modulus_pa / (1.0 - self.params.poisson_ratio);
         let r0 = geo.nominal_rolling_radius();
-        let l0 = geo.contact_half_distance();
-        let kr = self.roller_curvature();
-        let q = self.params.wheel_load_n();
-        let yaw_rate = psid + v * kc;
+        let mut sets = [ContactSet::default(); 2];
+        geo.contacts(WheelSide::Left, yr, &mut sets[0])?;
+        geo.contacts(WheelSide::Right, yr, &mut sets[1])?;
+        let state = |sgn: f64, q: f64, r_e: f64| WheelState {
+            sgn,
+            speed_m_s: v,
+            r0_m: r_e,
+            l0_m: geo.contact_half_distance(),
+            roller_curvature_per_m: self.roller_curvature(),
+            yaw_rate_rad_s: psid + v * kc,
+            lateral_slip: (yd - v * dyt) / v - psr,
+            yaw_rad: psr,
+            vertical_load_n: q,
+            shear_modulus_pa: self.params.shear_modulus_pa,
+            poisson_ratio: self.params.poisson_ratio,
+        };
+        // Both wheels for the wheelset spinning at V/r_e; with `record`, their patches.
+        let both = |r_e: f64,
+                    rec: Option<&mut [Vec<PatchContact>; 2]>|
+         -> Result<[WheelLoadsOut; 2], DynamicsError> {
+            let (mut rl, mut rr) = match rec {
+                Some([a, b]) => (Some(a), Some(b)),
+                None => (None, None),
+            };
+            Ok([
+                wheel_loads(&sets[0], &state(1.0, ql, r_e), e_star, &self.creep, rl.take())?,
+                wheel_loads(&sets[1], &state(-1.0, qr, r_e), e_star, &self.creep, rr.take())?,
+            ])
+        };
+        // Free spin (an unpowered wheelset): the longitudinal creep forces have no net torque
+        // about the axle, Σ Fx·r = 0. Solved for the spin's rolling radius r_e by one linear
+        // (Kalker C11) Newton step and one secant step from r0, always both (so the loads stay a
+        // smooth function of the state for the step-size control), r_e kept within ±5 % of r0.
+        // A torque of exactly 0 at r0 (a centred symmetric wheelset) needs no step.
+        let torque = |w: &[WheelLoadsOut; 2]| w[0].spin_torque_nm + w[1].spin_torque_nm;
+        let mut r_e = r0;
+        let mut w = both(r_e, None)?;
+        let t0 = torque(&w);
+        let k = w[0].spin_stiffness_nm2 + w[1].spin_stiffness_nm2;
+        if t0 != 0.0 && k > 0.0 {
+            // T(r_e) ≈ T0 + k·(r_e − r0)/r0² (ξ = 1 − r/r_e grows with r_e).
+            let clamp = |r: f64| r.clamp(0.95 * r0, 1.05 * r0);
+            let r1 = clamp(r0 - t0 * r0 * r0 / k);
+            let w1 = both(r1, None)?;
+            let t1 = torque(&w1);
+            if t1 != t0 && r1 != r0 {
+                r_e = clamp(r1 - t1 * (r1 - r0) / (t1 - t0));
+                w = both(r_e, None)?;
+            } else {
+                r_e = r1;
+                w = w1;
+            }
+        }
+        let mut recs: Option<[Vec<PatchContact>; 2]> = record.as_ref().map(|_| [Vec::new(), Vec::new()]);
+        if recs.is_some() {
+            w = both(r_e, recs.as_mut())?;
+        }
         let (mut fx_sum, mut fy_sum, mut mz) = (0.0, 0.0, 0.0);
-        for (k, (side, sgn)) in [(WheelSide::Left, 1.0), (WheelSide::Right, -1.0)]
+        for (k, (side, q)) in [(WheelSide::Left, ql), (WheelSide::Right, qr)]
             .into_iter()
             .enumerate()
         {
-            let cp = geo.contact(side, yr)?;
-            let r = cp.rolling_radius_m;
-            let (sn, cs) = cp.contact_angle_rad.sin_cos();
-            let tn = sn / cs;
-            let l = l0 + cp.lateral_offset_m;
-            let input = CreepInput {
-                normal_load_n: q / cs,
-                xi: 1.0 - r / r0 - sgn * l * yaw_rate / v,
-                eta: ((yd - v * dyt) / v - psr) / cs,
-                phi_per_m: yaw_rate * cs / v - sgn * sn * (1.0 / r + kr),
-                wheel_rolling_radius_m: r,
-                rail_longitudinal_curvature_per_m: kr,
-                wheel_transverse_curvature_per_m: cp.wheel_transverse_curvature_per_m,
-                rail_transverse_curvature_per_m: cp.rail_transverse_curvature_per_m,
-                speed_m_s: v,
-            };
-            let f = self.creep.creep_forces(&input)?;
-            // Longitudinal contact position on the wheel of a yawed wheelset (0 on a straight
-            // rail only for δ = 0) and inclination β of the normal about the lateral axis.
-            let xc = sgn * r * psr * (l * kr + tn) / (1.0 + r * kr);
-            let beta = sgn * psr * kr * (r * tn - l) / (1.0 + r * kr);
-            let fxl = f.fx_n + q * beta;
-            let fyl = f.fy_n * cs - sgn * q * tn;
-            fx_sum += fxl;
-            fy_sum += fyl;
-            mz += xc * fyl - sgn * l * fxl + f.mz_nm * cs;
-            if let Some(rec) = record.as_deref_mut() {
+            fx_sum += w[k].fx_n;
+            fy_sum += w[k].fy_n;
+            mz += w[k].mz_nm;
+            if let (Some(rec), Some(pr)) = (record.as_deref_mut(), recs.as_mut()) {
                 rec[k] = WheelContact {
                     side,
                     lateral_shift_m: yr,
-                    contact: cp,
-                    longitudinal_position_m: xc,
-                    creep_input: input,
-                    forces: f,
+                    vertical_load_n: q,
+                    approach_m: w[k].approach_m,
+                    lateral_force_n: w[k].fy_n,
+                    vertical_force_n: w[k].fz_n,
+                    spin_radius_m: r_e,
+                    patches: std::mem::take(&mut pr[k]),
                 };
             }
         }
@@ -426,90 +491,12 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         Ok(())
     }
 
-    /// Analytic linearisation of one wheelset's contact loads about the centred position
-    /// (y = ψ = 0, tangent track or rig): coefficients of (y, ẏ, ψ, ψ̇) in F_y and M_z.
-    /// Geometry slopes come from central differences of the geometry (step 1e-6·l0), creep
-    /// slopes from [`CreepForceLaw::jacobian`].
-    fn wheelset_linear(&self, v: f64) -> Result<(Lin, Lin), DynamicsError> {
-        let geo = &self.geometry;
-        let r0 = geo.nominal_rolling_radius();
-        let l0 = geo.contact_half_distance();
-        let kr = self.roller_curvature();
-        let q = self.params.wheel_load_n();
-        let h = 1e-6 * l0;
-        let mut d_fy: Lin = [0.0; 4];
-        let mut d_mz: Lin = [0.0; 4];
-        let mut fx_e_sum = 0.0;
-        for (side, sgn) in [(WheelSide::Left, 1.0), (WheelSide::Right, -1.0)] {
-            let c0 = geo.contact(side, 0.0)?;
-            let cp = geo.contact(side, h)?;
-            let cm = geo.contact(side, -h)?;
-            let dr = (cp.rolling_radius_m - cm.rolling_radius_m) / (2.0 * h);
-            let dd = (cp.contact_angle_rad - cm.contact_angle_rad) / (2.0 * h);
-            let doff = (cp.lateral_offset_m - cm.lateral_offset_m) / (2.0 * h);
-            let r = c0.rolling_radius_m;
-            let (sn, cs) = c0.contact_angle_rad.sin_cos();
-            let tn = sn / cs;
-            let l = l0 + c0.lateral_offset_m;
-            let input = CreepInput {
-                normal_load_n: q / cs,
-                xi: 1.0 - r / r0,
-                eta: 0.0,
-                phi_per_m: -sgn * sn * (1.0 / r + kr),
-                wheel_rolling_radius_m: r,
-                rail_longitudinal_curvature_per_m: kr,
-                wheel_transverse_curvature_per_m: c0.wheel_transverse_curvature_per_m,
-                rail_transverse_curvature_per_m: c0.rail_transverse_curvature_per_m,
-                speed_m_s: v,
-            };
-            let fe = self.creep.creep_forces(&input)?;
-            let jac = self.creep.jacobian(&input)?;
-            let dxi: Lin = [-dr / r0, 0.0, 0.0, -sgn * l / v];
-            let deta: Lin = [0.0, 1.0 / (v * cs), -1.0 / cs, 0.0];
-            let dphi: Lin = [
-                -sgn * (cs * dd * (1.0 / r + kr) - sn * dr / (r * r)),
-                0.0,
-                0.0,
-                cs / v,
-            ];
-            let dn: Lin = [q * sn / (cs * cs) * dd, 0.0, 0.0, 0.0];
-            let mut df = [[0.0; 4]; 3];
-            for (k, row) in jac.iter().enumerate() {
-                axpy(&mut df[k], row[0], &dxi);
-                axpy(&mut df[k], row[1], &deta);
-                axpy(&mut df[k], row[2], &dphi);
-                axpy(&mut df[k], row[3], &dn);
-            }
-            // Local longitudinal force: creep + normal-force component Q·β (roller only).
-            let mut dfxl = df[0];
-            dfxl[2] += q * sgn * kr * (r * tn - l) / (1.0 + r * kr);
-            // Local lateral force: creep·cosδ − sgn·Q·tanδ.
-            let mut dfyl = [0.0; 4];
-            axpy(&mut dfyl, cs, &df[1]);
-            dfyl[0] += -fe.fy_n * sn * dd - sgn * q * dd / (cs * cs);
-            let mut dms = [0.0; 4];
-            axpy(&mut dms, cs, &df[2]);
-            dms[0] += -fe.mz_nm * sn * dd;
-            let fyl_e = fe.fy_n * cs - sgn * q * tn;
-            let fxl_e = fe.fx_n;
-            let dxc = sgn * r * (l * kr + tn) / (1.0 + r * kr);
-            // M = Σ x_c·F_yl − sgn·l·F_xl + M_spin·cosδ.
-            d_mz[2] += dxc * fyl_e;
-            d_mz[0] += -sgn * doff * fxl_e;
-            axpy(&mut d_mz, -sgn * l, &dfxl);
-            axpy(&mut d_mz, 1.0, &dms);
-            axpy(&mut d_fy, 1.0, &dfyl);
-            fx_e_sum += fxl_e;
-        }
-        d_fy[0] += (geo.flange_force(h) - geo.flange_force(-h)) / (2.0 * h);
-        d_fy[2] += fx_e_sum;
-        Ok((d_fy, d_mz))
-    }
-
     /// The system matrix A of ẋ = A·x linearised about the centred equilibrium at constant
-    /// speed `v` (m/s), built analytically from the geometry and creep slopes. Only for
-    /// tangent track or the roller rig without irregularity (a curve has no centred
-    /// equilibrium); otherwise an error naming `track`.
+    /// speed `v` (m/s): central differences of the full right-hand side (step 1e-7 in every
+    /// state, inside one 0.05 mm row of a contact table, where the geometry is linear), so the
+    /// linear analysis sees exactly the nonlinear model — contact set, elastic load split,
+    /// friction's vertical part. Only for tangent track or the roller rig without
+    /// irregularity (a curve has no centred equilibrium); otherwise an error naming `track`.
     pub fn linear_jacobian(&self, v: f64) -> Result<DMatrix<f64>, DynamicsError> {
         check_range("speed_m_s", v, 1e-3, 1e3, "m/s")?;
         if matches!(self.track, Track::Curve { .. }) {
@@ -521,45 +508,20 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
             return Err(FieldError::new("irregularity", "linear analysis needs no irregularity").into());
         }
         let n = self.dim();
-        let p = &self.params;
-        let (dfy, dmz) = self.wheelset_linear(v)?;
+        let h = 1e-7;
         let mut a = DMatrix::<f64>::zeros(n, n);
-        // Suspension is linear: its columns are its values on unit vectors.
-        let mut unit = [0.0; 12];
-        let mut sus = [0.0; 6];
-        let m = p.wheelset_mass_kg;
-        let iz = p.wheelset_yaw_inertia_kg_m2;
+        let (mut xp, mut xm) = (vec![0.0; n], vec![0.0; n]);
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
         for j in 0..n {
-            unit[..n].fill(0.0);
-            unit[j] = 1.0;
-            self.suspension(&unit[..n], 0.0, &mut sus);
-            match self.configuration {
-                Configuration::Bogie => {
-                    a[(1, j)] += sus[0] / m;
-                    a[(3, j)] += sus[1] / iz;
-                    a[(5, j)] += sus[2] / m;
-                    a[(7, j)] += sus[3] / iz;
-                    a[(9, j)] += sus[4] / p.frame_mass_kg;
-                    a[(11, j)] += sus[5] / p.frame_yaw_inertia_kg_m2;
-                }
-                Configuration::SingleWheelset(_) => {
-                    a[(1, j)] += sus[0] / m;
-                    a[(3, j)] += sus[1] / iz;
-                }
+            xp.fill(0.0);
+            xm.fill(0.0);
+            xp[j] = h;
+            xm[j] = -h;
+            self.rhs_at(v, 0.0, &xp, &mut fp)?;
+            self.rhs_at(v, 0.0, &xm, &mut fm)?;
+            for i in 0..n {
+                a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
             }
-        }
-        let wheelsets: &[usize] = match self.configuration {
-            Configuration::Bogie => &[0, 4],
-            Configuration::SingleWheelset(_) => &[0],
-        };
-        for &o in wheelsets {
-            for k in 0..4 {
-                a[(o + 1, o + k)] += dfy[k] / m;
-                a[(o + 3, o + k)] += dmz[k] / iz;
-            }
-        }
-        for o in (0..n).step_by(2) {
-            a[(o, o + 1)] = 1.0;
         }
         Ok(a)
     }

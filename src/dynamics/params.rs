@@ -82,6 +82,15 @@ pub struct VehicleParams {
     pub secondary_yaw_damping_n_m_s_rad: f64,
     /// Geometric scale α of this vehicle relative to full scale (1 = full scale). Default 1.
     pub scale_alpha: f64,
+    /// Height above the rail top of the carried mass's centre of gravity (the roll centre of
+    /// the quasi-static load transfer in a curve: ΔQ = m_axle·a_cd·h/(2 l0)), m. Default 1.5
+    /// (a passenger coach; the paper gives none), 0.3 on the 1:5 rig. Optional in JSON.
+    #[serde(default = "default_cg_height")]
+    pub centre_of_gravity_height_m: f64,
+}
+
+fn default_cg_height() -> f64 {
+    1.5
 }
 
 impl Default for VehicleParams {
@@ -121,6 +130,7 @@ impl VehicleParams {
             secondary_yaw_stiffness_n_m_rad: 0.0,
             secondary_yaw_damping_n_m_s_rad: 0.0,
             scale_alpha: 1.0,
+            centre_of_gravity_height_m: default_cg_height(),
         }
     }
 
@@ -163,6 +173,7 @@ impl VehicleParams {
             secondary_yaw_stiffness_n_m_rad: 0.0,
             secondary_yaw_damping_n_m_s_rad: 0.0,
             scale_alpha: alpha,
+            centre_of_gravity_height_m: full.centre_of_gravity_height_m / alpha,
         }
     }
 
@@ -296,6 +307,13 @@ impl VehicleParams {
             "N·m·s/rad",
         )?;
         check_range("scale_alpha", self.scale_alpha, 1e-3, 1e3, "")?;
+        check_range(
+            "centre_of_gravity_height_m",
+            self.centre_of_gravity_height_m,
+            0.0,
+            20.0,
+            "m",
+        )?;
         Ok(())
     }
 }

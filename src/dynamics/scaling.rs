@@ -104,5 +104,6 @@ pub fn scale(v: &VehicleParams, alpha: f64, strategy: ScalingStrategy) -> Result
         secondary_yaw_stiffness_n_m_rad: v.secondary_yaw_stiffness_n_m_rad * f.rotational_stiffness,
         secondary_yaw_damping_n_m_s_rad: v.secondary_yaw_damping_n_m_s_rad * f.rotational_stiffness,
         scale_alpha: v.scale_alpha * alpha,
+        centre_of_gravity_height_m: v.centre_of_gravity_height_m * f.length,
     })
 }

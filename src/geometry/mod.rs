@@ -22,7 +22,8 @@ pub use setup::{
     GeometrySetup, LateralRange, LateralReference, RailInclination, SupportSetup, WheelsetSetup,
 };
 pub use table::{
-    ContactRow, ContactTable, FLANGE_CONTACT_ANGLE_RAD, SECOND_CONTACT_GAP_MM, SideRow, SideTable,
+    Blend, ContactRow, ContactTable, FLANGE_CONTACT_ANGLE_RAD, PATCH_GAP_MAX_PER_R0, PATCH_MATCH_PER_R0,
+    SECANT_HALF_WIDTH_PER_R0, SECOND_CONTACT_GAP_MM, SideRow, SideTable, TablePatch, blend_sets,
     contact_table, gauge_point_y_mm,
 };
 

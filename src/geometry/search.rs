@@ -283,3 +283,82 @@ impl SideGeometry {
         })
     }
 }
+
+/// One separate contact of a side (a local minimum of the gap function), for the contact set
+/// of the table: see [`SideGeometry::patches`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PatchGeom {
+    /// Wheel-profile lateral coordinate, mm.
+    pub yw: f64,
+    /// Rail-profile lateral coordinate, mm.
+    pub yr: f64,
+    /// Local lateral position from the track centre, mm.
+    pub y_local: f64,
+    /// Vertical undeformed gap above the lowest minimum, mm (≥ 0).
+    pub gap: f64,
+    /// Wheel profile z, z′, z″ at the contact.
+    pub zw: (f64, f64, f64),
+    /// Rail profile z, z′, z″ at the contact.
+    pub zr: (f64, f64, f64),
+    /// Secant second derivative of the vertical gap over ±w of wheel y, 1/mm:
+    /// (g(yw + w) + g(yw − w) − 2 g(yw))/w².
+    pub secant_g2: f64,
+}
+
+impl SideGeometry {
+    /// Every separate contact for local shift `u` and roll `phi` after [`SideGeometry::contact`]
+    /// has converged with the same `scratch`: the refined local minima of g whose gap is at most
+    /// `gap_max_mm` above the lowest, lowest first. A minimum that sits on a clamped end of the
+    /// rail or of the wheel profile (no stationary point there) is not a contact, unless it is
+    /// the lowest. `secant_mm` is the half-width w of the secant curvature.
+    pub fn patches(
+        &self,
+        u: f64,
+        phi: f64,
+        scratch: &mut Scratch,
+        gap_max_mm: f64,
+        secant_mm: f64,
+    ) -> Vec<PatchGeom> {
+        let (s, c) = phi.sin_cos();
+        let mut mins: Vec<(f64, GEval)> = Vec::with_capacity(4);
+        for br in scratch.brackets.iter() {
+            let r = if br.1 > br.0 {
+                self.refine(br.0, br.1, br.2, u, c, s)
+            } else {
+                (br.2, self.eval_g(br.2, u, c, s))
+            };
+            if mins.iter().all(|m| (m.0 - r.0).abs() > 1e-6) {
+                mins.push(r);
+            }
+        }
+        mins.sort_by(|a, b| a.1.g.total_cmp(&b.1.g).then(a.0.total_cmp(&b.0)));
+        let Some(&(_, lowest)) = mins.first() else {
+            return Vec::new();
+        };
+        let (w0, w1) = self.wheel.range();
+        let mut out = Vec::with_capacity(mins.len());
+        for (k, &(yw, e)) in mins.iter().enumerate() {
+            let gap = e.g - lowest.g;
+            let at_end = (e.yr - self.rail_lo).abs() < 1e-9
+                || (e.yr - self.rail_hi).abs() < 1e-9
+                || (yw - w0).abs() < 1e-9
+                || (yw - w1).abs() < 1e-9;
+            if k > 0 && (gap > gap_max_mm || at_end) {
+                continue;
+            }
+            let w = secant_mm.min(yw - w0).min(w1 - yw).max(1e-3);
+            let gp = self.eval_g(yw + w, u, c, s).g;
+            let gm = self.eval_g(yw - w, u, c, s).g;
+            out.push(PatchGeom {
+                yw,
+                yr: e.yr,
+                y_local: e.yr + self.b,
+                gap,
+                zw: self.wheel.eval3(yw),
+                zr: self.rail.eval3(e.yr),
+                secant_g2: (gp + gm - 2.0 * e.g) / (w * w),
+            });
+        }
+        out
+    }
+}

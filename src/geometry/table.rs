@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use super::GeometryError;
-use super::search::{Scratch, SideContact, SideGeometry};
+use super::search::{PatchGeom, Scratch, SideContact, SideGeometry};
 use super::setup::GeometrySetup;
 use crate::profile::{CubicSpline, Profile, ProfileKind};
 
@@ -15,6 +15,130 @@ pub const FLANGE_CONTACT_ANGLE_RAD: f64 = 0.35;
 /// A second local minimum of the gap counts as a second contact point below this gap, mm
 /// (DESIGN.md §3).
 pub const SECOND_CONTACT_GAP_MM: f64 = 0.01;
+
+/// Largest undeformed gap of a secondary contact kept in the contact set, as a fraction of the
+/// taping-line radius (0.46 mm at r0 = 460 mm): well above the Hertz approach of any wheel load
+/// (≈ 0.1 mm at 100 kN), so every contact that can carry load is in the set, and a contact that
+/// enters or leaves the set between two rows does so unloaded.
+pub const PATCH_GAP_MAX_PER_R0: f64 = 1e-3;
+/// Half-width of the secant over which the gap's curvature is measured for the equivalent
+/// ellipse, as a fraction of r0 (2 mm at r0 = 460 mm; a Hertz semi-axis of a tread contact is
+/// 4–7 mm wide).
+pub const SECANT_HALF_WIDTH_PER_R0: f64 = 2.0 / 460.0;
+/// Two contacts of neighbouring rows are the same contact when their wheel positions differ by
+/// less than this fraction of r0 (1.5 mm at r0 = 460 mm; contact jumps are 5–12 mm, a contact
+/// moves continuously by less than 1 mm per 0.05 mm row).
+pub const PATCH_MATCH_PER_R0: f64 = 1.5 / 460.0;
+
+/// One separate contact of a wheel at one lateral shift (an element of the contact set: tread,
+/// second tread point, flange root or flank). Profile coordinates of that side, mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TablePatch {
+    /// Vertical undeformed gap above the lowest contact of this wheel, mm (0 for the lowest).
+    pub gap_mm: f64,
+    /// Contact point on the wheel, wheel-profile y, mm.
+    pub contact_y_wheel_mm: f64,
+    /// Contact point on the rail, rail-profile y, mm.
+    pub contact_y_rail_mm: f64,
+    /// Lateral distance of the contact from the track centre, mm.
+    pub contact_y_track_mm: f64,
+    /// Rolling radius at this contact, mm.
+    pub rolling_radius_mm: f64,
+    /// Contact angle including the wheelset roll, rad (sign as [`SideTable::contact_angle_rad`]).
+    pub contact_angle_rad: f64,
+    /// Wheel transverse curvature at the contact, 1/mm (convex positive).
+    pub wheel_curvature_per_mm: f64,
+    /// Rail transverse curvature at the contact, 1/mm (convex positive).
+    pub rail_curvature_per_mm: f64,
+    /// Transverse curvature sum of the equivalent ellipse, 1/mm: the larger of the pointwise
+    /// sum (wheel + rail) and the secant curvature of the gap over ±[`SECANT_HALF_WIDTH_PER_R0`]·r0
+    /// (normal direction: g″·cos³δ). Worn, conformal pairs have a pointwise sum near zero or
+    /// negative while the gap still opens across the patch; the secant measures that opening.
+    pub curvature_sum_per_mm: f64,
+}
+
+/// A contact of a contact set that can be interpolated with itself between two rows
+/// ([`blend_sets`]).
+pub trait Blend: Copy {
+    /// Position on the wheel profile that identifies the contact, mm.
+    fn key_mm(&self) -> f64;
+    /// The undeformed gap, in the set's length unit.
+    fn gap(&self) -> f64;
+    /// Replace the gap.
+    fn with_gap(self, gap: f64) -> Self;
+    /// Linear interpolation toward `other` at fraction `t` ∈ [0, 1].
+    fn lerp(&self, other: &Self, t: f64) -> Self;
+}
+
+impl Blend for TablePatch {
+    fn key_mm(&self) -> f64 {
+        self.contact_y_wheel_mm
+    }
+    fn gap(&self) -> f64 {
+        self.gap_mm
+    }
+    fn with_gap(mut self, gap: f64) -> Self {
+        self.gap_mm = gap;
+        self
+    }
+    fn lerp(&self, o: &Self, t: f64) -> Self {
+        let l = |a: f64, b: f64| a + t * (b - a);
+        TablePatch {
+            gap_mm: l(self.gap_mm, o.gap_mm),
+            contact_y_wheel_mm: l(self.contact_y_wheel_mm, o.contact_y_wheel_mm),
+            contact_y_rail_mm: l(self.contact_y_rail_mm, o.contact_y_rail_mm),
+            contact_y_track_mm: l(self.contact_y_track_mm, o.contact_y_track_mm),
+            rolling_radius_mm: l(self.rolling_radius_mm, o.rolling_radius_mm),
+            contact_angle_rad: l(self.contact_angle_rad, o.contact_angle_rad),
+            wheel_curvature_per_mm: l(self.wheel_curvature_per_mm, o.wheel_curvature_per_mm),
+            rail_curvature_per_mm: l(self.rail_curvature_per_mm, o.rail_curvature_per_mm),
+            curvature_sum_per_mm: l(self.curvature_sum_per_mm, o.curvature_sum_per_mm),
+        }
+    }
+}
+
+/// The contact set between two rows `a` and `b` at fraction `t` ∈ [0, 1]: each contact of `a`
+/// is matched with the contact of `b` nearest on the wheel (within `match_tol_mm`, one to one)
+/// and interpolated with it, never with another contact, so a jump of the lowest contact from
+/// tread to flange is never blended into a point between them. A contact present in one row
+/// only keeps that row's values while its gap rises linearly to `fade_gap` at the other row, so
+/// its load goes to zero continuously where it leaves the set. `push` receives the contacts.
+pub fn blend_sets<P: Blend>(
+    a: &[P],
+    b: &[P],
+    t: f64,
+    match_tol_mm: f64,
+    fade_gap: f64,
+    mut push: impl FnMut(P),
+) {
+    let mut used = [false; 8];
+    for p in a {
+        let mut best: Option<(usize, f64)> = None;
+        for (j, q) in b.iter().enumerate().take(8) {
+            let d = (q.key_mm() - p.key_mm()).abs();
+            if !used[j] && d < match_tol_mm && best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((j, d));
+            }
+        }
+        match best {
+            Some((j, _)) => {
+                used[j] = true;
+                push(p.lerp(&b[j], t));
+            }
+            None => {
+                let g = p.gap();
+                push(p.with_gap(g + t * (fade_gap.max(g) - g)));
+            }
+        }
+    }
+    for (j, q) in b.iter().enumerate() {
+        if j < 8 && used[j] {
+            continue;
+        }
+        let g = q.gap();
+        push(q.with_gap(g + (1.0 - t) * (fade_gap.max(g) - g)));
+    }
+}
 
 /// Per-side columns of the table (one value per lateral position).
 ///
@@ -54,10 +178,37 @@ pub struct SideTable {
     /// angle exceeds [`FLANGE_CONTACT_ANGLE_RAD`]. A jump of the contact into the flange
     /// root always passes this threshold. `None` when the range never reaches it.
     pub flange_contact_y_mm: Option<f64>,
+    /// The contact set of every row: each separate contact of this wheel (lowest first) with a
+    /// gap of at most [`PATCH_GAP_MAX_PER_R0`]·r0. The columns above describe the lowest one.
+    #[serde(skip)]
+    pub patches: Vec<Vec<TablePatch>>,
 }
 
 impl SideTable {
-    fn push(&mut self, c: &SideContact, phi_local: f64) {
+    fn push(&mut self, c: &SideContact, phi_local: f64, patches: &[PatchGeom]) {
+        let set = patches
+            .iter()
+            .map(|p| {
+                let (_, zw1, zw2) = p.zw;
+                let (_, zr1, zr2) = p.zr;
+                let kw = -zw2 / (1.0 + zw1 * zw1).powf(1.5);
+                let kr = zr2 / (1.0 + zr1 * zr1).powf(1.5);
+                let angle = -(zw1.atan() + phi_local);
+                let secant = p.secant_g2 * angle.cos().powi(3);
+                TablePatch {
+                    gap_mm: p.gap,
+                    contact_y_wheel_mm: p.yw,
+                    contact_y_rail_mm: p.yr,
+                    contact_y_track_mm: p.y_local,
+                    rolling_radius_mm: self.r0_mm + p.zw.0,
+                    contact_angle_rad: angle,
+                    wheel_curvature_per_mm: kw,
+                    rail_curvature_per_mm: kr,
+                    curvature_sum_per_mm: (kw + kr).max(secant),
+                }
+            })
+            .collect();
+        self.patches.push(set);
         let (_, zw1, zw2) = c.zw;
         let (_, zr1, zr2) = c.zr;
         self.contact_y_wheel_mm.push(c.main.yw);
@@ -84,6 +235,7 @@ impl SideTable {
         self.second_gap_mm.reverse();
         self.second_y_wheel_mm.reverse();
         self.second_y_rail_mm.reverse();
+        self.patches.reverse();
     }
 
     /// Append row `i` of `other`.
@@ -98,6 +250,7 @@ impl SideTable {
         self.second_gap_mm.push(other.second_gap_mm[i]);
         self.second_y_wheel_mm.push(other.second_y_wheel_mm[i]);
         self.second_y_rail_mm.push(other.second_y_rail_mm[i]);
+        self.patches.push(other.patches[i].clone());
     }
 
     fn len(&self) -> usize {
@@ -132,6 +285,10 @@ pub struct ContactTable {
     pub wheel_origin_offset_mm: f64,
     /// Lateral position of the rail-profile origins from the track centre, mm.
     pub rail_origin_offset_mm: f64,
+    /// Largest gap of a contact kept in the contact sets, mm ([`PATCH_GAP_MAX_PER_R0`]·r0).
+    pub patch_gap_max_mm: f64,
+    /// Matching tolerance of contacts between rows, mm ([`PATCH_MATCH_PER_R0`]·r0).
+    pub patch_match_mm: f64,
     /// Remarks (range not reaching flange contact, contact at a profile end, …).
     pub notes: Vec<String>,
 }
@@ -219,6 +376,38 @@ impl ContactTable {
             left: side(&self.left),
             right: side(&self.right),
         })
+    }
+}
+
+impl ContactTable {
+    /// The contact set of the `left` (or right) wheel at lateral shift `y_mm`, each contact
+    /// interpolated with itself between the two neighbouring rows ([`blend_sets`]), lowest gap
+    /// first. Outside the table → `OutOfRange`.
+    pub fn patches_at(&self, left: bool, y_mm: f64) -> Result<Vec<TablePatch>, GeometryError> {
+        let n = self.y_mm.len();
+        let (lo, hi) = (self.y_mm[0], self.y_mm[n - 1]);
+        if !(y_mm >= lo && y_mm <= hi) {
+            return Err(GeometryError::OutOfRange {
+                y_mm,
+                min_mm: lo,
+                max_mm: hi,
+            });
+        }
+        let step = (hi - lo) / (n - 1) as f64;
+        let i = (((y_mm - lo) / step).floor() as usize).min(n - 2);
+        let t = ((y_mm - self.y_mm[i]) / (self.y_mm[i + 1] - self.y_mm[i])).clamp(0.0, 1.0);
+        let side = if left { &self.left } else { &self.right };
+        let mut out = Vec::new();
+        blend_sets(
+            &side.patches[i],
+            &side.patches[i + 1],
+            t,
+            self.patch_match_mm,
+            self.patch_gap_max_mm,
+            |p| out.push(p),
+        );
+        out.sort_by(|a, b| a.gap_mm.total_cmp(&b.gap_mm));
+        Ok(out)
     }
 }
 
@@ -360,7 +549,8 @@ pub fn contact_table(
         let y = lat.y_at(k);
         let (p, cl, cr) = solver.solve(y, phi)?;
         phi = p;
-        pos.push(y, p, &cl, &cr);
+        let (pl, pr) = solver.patches(y, p, r0_l.min(r0_r));
+        pos.push(y, p, &cl, &cr, &pl, &pr);
     }
     let neg = if symmetric {
         None
@@ -371,7 +561,8 @@ pub fn contact_table(
             let y = lat.y_at(-k);
             let (p, cl, cr) = solver.solve(y, phi)?;
             phi = p;
-            h.push(y, p, &cl, &cr);
+            let (pl, pr) = solver.patches(y, p, r0_l.min(r0_r));
+            h.push(y, p, &cl, &cr, &pl, &pr);
         }
         Some(h)
     };
@@ -395,6 +586,8 @@ pub fn contact_table(
         rail_longitudinal_curvature_per_mm: sup.longitudinal_curvature_per_mm(),
         wheel_origin_offset_mm: a,
         rail_origin_offset_mm: b,
+        patch_gap_max_mm: PATCH_GAP_MAX_PER_R0 * r0_l.min(r0_r),
+        patch_match_mm: PATCH_MATCH_PER_R0 * r0_l.min(r0_r),
         notes: Vec::new(),
     };
     match neg {
@@ -492,13 +685,21 @@ impl Half {
         }
     }
 
-    fn push(&mut self, y: f64, phi: f64, cl: &SideContact, cr: &SideContact) {
+    fn push(
+        &mut self,
+        y: f64,
+        phi: f64,
+        cl: &SideContact,
+        cr: &SideContact,
+        pl: &[PatchGeom],
+        pr: &[PatchGeom],
+    ) {
         self.y.push(y);
         self.roll.push(phi);
         // The axle centre lies h above the roll axis: Z_axle = Z_axis − h·cosφ.
         self.zc.push(cl.main.g - self.h * phi.cos());
-        self.left.push(cl, phi);
-        self.right.push(cr, -phi);
+        self.left.push(cl, phi, pl);
+        self.right.push(cr, -phi, pr);
     }
 }
 
@@ -538,6 +739,15 @@ impl Solver<'_> {
         let f = cl.main.g - cr.main.g;
         let df = cl.dg_dphi + cr.dg_dphi;
         Ok((f, df, cl, cr))
+    }
+
+    /// The contact sets of both sides at the converged roll `phi` of lateral shift `y`.
+    fn patches(&mut self, y: f64, phi: f64, r0: f64) -> (Vec<PatchGeom>, Vec<PatchGeom>) {
+        let (gap, sec) = (PATCH_GAP_MAX_PER_R0 * r0, SECANT_HALF_WIDTH_PER_R0 * r0);
+        (
+            self.left.patches(y, phi, &mut self.sl, gap, sec),
+            self.right.patches(-y, -phi, &mut self.sr, gap, sec),
+        )
     }
 
     /// Roll φ at which both wheels touch, starting from `phi0`.

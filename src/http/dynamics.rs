@@ -1,5 +1,6 @@
-//! `POST /analyses/critical-speed` and `POST /analyses/simulate`: the bogie on real profiles
-//! (contact table and a contact-module creep law through [`crate::dynamics::adapters`]).
+//! `POST /analyses/critical-speed`, `/analyses/simulate`, `/analyses/curving` and
+//! `/analyses/wheelset-contact`: the bogie and its wheelsets on real profiles (contact table
+//! and a contact-module creep law, [`crate::dynamics::analysis`]).
 //!
 //! Bodies: [`CriticalSpeedRequest`] and [`SimulateRequest`] as JSON (snake_case fields with
 //! units, unknown fields rejected); answers: [`CriticalSpeedReport`] and [`SimulateReport`].
@@ -14,12 +15,32 @@ use axum::{Json, Router};
 
 use super::{ApiError, ApiJson, run_blocking};
 use crate::dynamics::adapters::{CriticalSpeedReport, CriticalSpeedRequest, SimulateReport, SimulateRequest};
+use crate::dynamics::analysis::{
+    CurvingReport, CurvingRequest, WheelsetContactReport, WheelsetContactRequest,
+};
 
 /// Routes of these analyses.
 pub fn router() -> Router {
     Router::new()
         .route("/analyses/critical-speed", post(critical_speed))
         .route("/analyses/simulate", post(simulate))
+        .route("/analyses/curving", post(curving))
+        .route("/analyses/wheelset-contact", post(wheelset_contact))
+}
+
+async fn curving(ApiJson(req): ApiJson<CurvingRequest>) -> Result<Json<CurvingReport>, ApiError> {
+    let report = run_blocking("curving analysis", move || req.run().map_err(ApiError::from)).await?;
+    Ok(Json(report))
+}
+
+async fn wheelset_contact(
+    ApiJson(req): ApiJson<WheelsetContactRequest>,
+) -> Result<Json<WheelsetContactReport>, ApiError> {
+    let report = run_blocking("wheelset-contact analysis", move || {
+        req.run().map_err(ApiError::from)
+    })
+    .await?;
+    Ok(Json(report))
 }
 
 async fn critical_speed(

@@ -26,6 +26,8 @@ use crate::profile::Profile;
 
 /// Largest number of grid cells of an accumulator.
 pub const MAX_GRID_CELLS: usize = 1_000_000;
+/// Number of shifted copies by which [`WearAccumulator::add_patch_spread`] spreads a patch.
+pub const SPREAD_SHIFTS: usize = 8;
 /// Default grid spacing, mm.
 pub const DEFAULT_SPACING_MM: f64 = 0.1;
 
@@ -313,6 +315,23 @@ impl WearAccumulator {
         sense: LateralSense,
         weight: f64,
     ) -> Result<(), WearError> {
+        self.add_patch_spread(contact_y_mm, contact_angle_rad, patch, sense, weight, 0.0)
+    }
+
+    /// [`WearAccumulator::add_patch`] with the patch's depth spread by a box of full width
+    /// `spread_mm` (profile y, ≥ 0): the convolution of the strip distribution with the box,
+    /// evaluated as [`SPREAD_SHIFTS`] equal shifted copies, so ∫depth dy is kept exactly. With
+    /// the patch's own width (2b·cos δ) no wear feature is narrower than the patch that made it,
+    /// which ties the smoothing of the profile update to the patch size (DESIGN.md §3, "Wear").
+    pub fn add_patch_spread(
+        &mut self,
+        contact_y_mm: f64,
+        contact_angle_rad: f64,
+        patch: &PatchWear,
+        sense: LateralSense,
+        weight: f64,
+        spread_mm: f64,
+    ) -> Result<(), WearError> {
         if !contact_y_mm.is_finite() {
             return Err(
                 FieldError::new("contact_y_mm", format!("must be finite, got {contact_y_mm}")).into(),
@@ -330,6 +349,13 @@ impl WearAccumulator {
                 FieldError::new("weight", format!("must be a finite number ≥ 0, got {weight}")).into(),
             );
         }
+        if !(spread_mm.is_finite() && spread_mm >= 0.0) {
+            return Err(FieldError::new(
+                "spread_mm",
+                format!("must be a finite number ≥ 0, got {spread_mm}"),
+            )
+            .into());
+        }
         if weight == 0.0 {
             return Ok(());
         }
@@ -339,16 +365,25 @@ impl WearAccumulator {
         };
         let c = 1e3 * contact_angle_rad.cos() * sigma; // m along the tangent → mm of profile y
         let scale = 1e3 * weight; // m → mm, × passages
-        for ((&s, &d), &w) in patch
-            .strip_y_m()
-            .iter()
-            .zip(patch.depths_m())
-            .zip(patch.strip_width_m())
-        {
-            if d != 0.0 {
-                let half = 0.5 * w * c.abs();
-                let yc = contact_y_mm + s * c;
-                self.place(yc - half, yc + half, d * scale);
+        let shifts = if spread_mm > 0.0 { SPREAD_SHIFTS } else { 1 };
+        let share = 1.0 / shifts as f64;
+        for k in 0..shifts {
+            let off = if shifts == 1 {
+                0.0
+            } else {
+                ((k as f64 + 0.5) * share - 0.5) * spread_mm
+            };
+            for ((&s, &d), &w) in patch
+                .strip_y_m()
+                .iter()
+                .zip(patch.depths_m())
+                .zip(patch.strip_width_m())
+            {
+                if d != 0.0 {
+                    let half = 0.5 * w * c.abs();
+                    let yc = contact_y_mm + s * c + off;
+                    self.place(yc - half, yc + half, d * scale * share);
+                }
             }
         }
         Ok(())

@@ -1,0 +1,182 @@
+//! `railwear wheelset-contact` and `railwear curving`: the contact patches of a wheelset at a
+//! prescribed position, and the bogie's steady state in a curve (the same requests as
+//! `POST /analyses/wheelset-contact` and `POST /analyses/curving`).
+
+use super::{CliError, OutputFormat, print_json};
+use crate::dynamics::adapters::CreepLaw;
+use crate::dynamics::analysis::{CurvingRequest, WheelReport, WheelsetContactRequest};
+use crate::profile::source::ProfileSource;
+
+/// Flags of `railwear wheelset-contact`.
+#[derive(Debug, clap::Args)]
+pub struct WheelsetContactArgs {
+    /// Wheel profile (both wheels): built-in name or file.
+    #[arg(long, value_name = "SPEC", default_value = "S1002")]
+    pub wheel: String,
+    /// Rail profile (both rails): built-in name or file.
+    #[arg(long, value_name = "SPEC", default_value = "UIC60-1:40")]
+    pub rail: String,
+    /// Track gauge between the gauge points, mm.
+    #[arg(long)]
+    pub gauge_mm: Option<f64>,
+    /// Depth of the gauge point below the top of rail, mm.
+    #[arg(long)]
+    pub gauge_height_mm: Option<f64>,
+    /// Distance between the wheels' back faces, mm.
+    #[arg(long)]
+    pub flange_back_mm: Option<f64>,
+    /// Nominal rolling radius at the taping line, mm.
+    #[arg(long)]
+    pub wheel_radius_mm: Option<f64>,
+    /// Inclination applied to the rail profile as given: 40, 20 or none.
+    #[arg(long)]
+    pub rail_inclination: Option<String>,
+    /// Roller radius for a roller rig, mm (omit for a track).
+    #[arg(long)]
+    pub roller_radius_mm: Option<f64>,
+    /// Lateral shift of the wheelset, mm (positive toward the left rail).
+    #[arg(long, allow_hyphen_values = true)]
+    pub y_mm: f64,
+    /// Yaw of the wheelset, mrad (positive counter-clockwise seen from above).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub yaw_mrad: f64,
+    /// Vertical load of each wheel, N.
+    #[arg(long)]
+    pub vertical_load_n: f64,
+    /// Rolling speed, m/s.
+    #[arg(long, default_value_t = 30.0)]
+    pub speed_m_s: f64,
+    /// Creep law: fastsim (25×25), linear, she or polach.
+    #[arg(long, default_value = "fastsim")]
+    pub creep: String,
+    /// Coefficient of friction.
+    #[arg(long, default_value_t = 0.3)]
+    pub friction: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = OutputFormat::Json)]
+    pub format: OutputFormat,
+}
+
+/// Flags of `railwear curving`.
+#[derive(Debug, clap::Args)]
+pub struct CurvingArgs {
+    /// Curve radius, m (positive: curve to the left).
+    #[arg(long, allow_hyphen_values = true)]
+    pub curve_radius_m: f64,
+    /// Cant, mm.
+    #[arg(long, default_value_t = 0.0)]
+    pub cant_mm: f64,
+    /// Speed, m/s.
+    #[arg(long)]
+    pub speed_m_s: f64,
+    /// Vehicle preset: full-scale, roller-rig-1:5 or roller-rig-1:5-ideal.
+    #[arg(long, default_value = "full-scale")]
+    pub preset: String,
+    /// Wheel profile at full scale.
+    #[arg(long, value_name = "SPEC", default_value = "S1002")]
+    pub wheel: String,
+    /// Rail profile at full scale.
+    #[arg(long, value_name = "SPEC", default_value = "UIC60-1:40")]
+    pub rail: String,
+    /// Creep law: she, linear, polach or fastsim (25×25).
+    #[arg(long, default_value = "she")]
+    pub creep: String,
+    /// Coefficient of friction (default the preset's, 0.3).
+    #[arg(long)]
+    pub friction: Option<f64>,
+    /// Longest settling time, s.
+    #[arg(long, default_value_t = 20.0)]
+    pub duration_s: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = OutputFormat::Json)]
+    pub format: OutputFormat,
+}
+
+fn source(spec: &str, field: &str) -> Result<ProfileSource, CliError> {
+    Ok(ProfileSource::from_cli(spec, false, false).map_err(|e| e.within(field))?)
+}
+
+fn wheel_table(name: &str, w: &WheelReport, out: &mut String) {
+    out.push_str(&format!(
+        "  {name:<5} Y {:>10.1} N  Q {:>10.1} N  Y/Q {:>7.4}  approach {:.4} mm\n",
+        w.lateral_force_n, w.vertical_force_n, w.y_over_q, w.approach_mm
+    ));
+    for p in &w.patches {
+        out.push_str(&format!(
+            "        N {:>10.1} N  δ {:>7.4} rad  yw {:>8.3}  yr {:>8.3} mm  a×b {:.2}×{:.2} mm  pmax {:>6.0} MPa  Fx {:>9.1}  Fy {:>9.1} N\n",
+            p.normal_n,
+            p.contact_angle_rad,
+            p.contact_y_wheel_mm,
+            p.contact_y_rail_mm,
+            p.a_mm,
+            p.b_mm,
+            p.p_max_pa * 1e-6,
+            p.fx_n,
+            p.fy_n
+        ));
+    }
+}
+
+/// Run `railwear wheelset-contact`.
+pub fn run_wheelset_contact(a: WheelsetContactArgs) -> Result<(), CliError> {
+    let mut r = WheelsetContactRequest::new(a.y_mm, a.vertical_load_n);
+    r.wheel = source(&a.wheel, "wheel")?;
+    r.rail = source(&a.rail, "rail")?;
+    r.gauge_mm = a.gauge_mm;
+    r.gauge_height_mm = a.gauge_height_mm;
+    r.flange_back_mm = a.flange_back_mm;
+    r.wheel_radius_mm = a.wheel_radius_mm;
+    r.rail_inclination = a.rail_inclination;
+    r.roller_radius_mm = a.roller_radius_mm;
+    r.yaw_mrad = a.yaw_mrad;
+    r.speed_m_s = a.speed_m_s;
+    r.creep = CreepLaw::parse(&a.creep)?;
+    r.friction = a.friction;
+    let rep = r.run()?;
+    match a.format {
+        OutputFormat::Json => print_json(&rep),
+        OutputFormat::Table => {
+            let mut out = format!(
+                "# wheelset contact at y = {} mm, yaw {} mrad: roll {:.6} rad, approach {:.4} mm ({})\n",
+                rep.y_mm, rep.yaw_mrad, rep.roll_rad, rep.approach_mm, rep.creep
+            );
+            wheel_table("left", &rep.left, &mut out);
+            wheel_table("right", &rep.right, &mut out);
+            print!("{out}");
+            Ok(())
+        }
+    }
+}
+
+/// Run `railwear curving`.
+pub fn run_curving(a: CurvingArgs) -> Result<(), CliError> {
+    let mut r = CurvingRequest::new(a.curve_radius_m, a.cant_mm, a.speed_m_s);
+    r.preset = a.preset;
+    r.wheel = source(&a.wheel, "wheel")?;
+    r.rail = source(&a.rail, "rail")?;
+    r.creep = CreepLaw::parse(&a.creep)?;
+    r.friction = a.friction;
+    r.duration_s = a.duration_s;
+    let rep = r.run()?;
+    match a.format {
+        OutputFormat::Json => print_json(&rep),
+        OutputFormat::Table => {
+            let mut out = format!(
+                "# steady curving: cant deficiency {:.1} mm, a = {:.3} m/s², steady {} after {} s\n",
+                rep.cant_deficiency_mm, rep.unbalanced_acceleration_m_s2, rep.steady, rep.settled_after_s
+            );
+            for (k, w) in rep.wheelsets.iter().enumerate() {
+                out.push_str(&format!(
+                    "wheelset {}: y {:.3} mm, angle of attack {:.3} mrad\n",
+                    k + 1,
+                    w.lateral_displacement_mm,
+                    w.angle_of_attack_mrad
+                ));
+                wheel_table("left", &w.left, &mut out);
+                wheel_table("right", &w.right, &mut out);
+            }
+            print!("{out}");
+            Ok(())
+        }
+    }
+}

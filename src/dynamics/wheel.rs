@@ -1,0 +1,443 @@
+//! The loads of one wheel from its contact set: elastic normal contact with one shared
+//! approach, then the creep law per patch, summed into the wheel's forces.
+//!
+//! # Normal contact (CONTACT's prescribed-force problem, Hertz per patch)
+//!
+//! The wheel has one vertical approach z. Patch i with undeformed vertical gap g_i and contact
+//! angle δ_i is penetrated by pen_i = (z − g_i)·cos δ_i along its normal and carries
+//! N_i = (pen_i/k_i)^(3/2), k_i the Hertz compliance of its curvatures (δ = k·N^(2/3), Johnson
+//! 1985 eq. 4.29; [`HertzShape::compliance`]). z solves the vertical balance
+//! Σ N_i·(cos δ_i + s·(F_y,i/N_i)·sin δ_i) = Q (Newton from the single-patch solution, which
+//! is an upper bound: f(z) is increasing and convex, so the iteration decreases monotonically).
+//! The vertical part of friction, s·F_y·sin δ, uses the creep forces of a first pass without
+//! it (one fixed-point correction; its error is O((μ sin δ)²)). A weight below
+//! [`MIN_VERTICAL_WEIGHT`]·cos δ (the friction holding the wheel up on a steep flange, the
+//! Nadal limit) is held at that value.
+//!
+//! # Curvatures
+//!
+//! Rolling direction: cos δ/r for the wheel (the normal curvature of a surface of revolution
+//! along its circumference at a point whose normal is inclined by δ to the radius, Meusnier),
+//! plus cos δ/R on a roller. Transverse: the contact's equivalent sum (pointwise, or the gap's
+//! secant where the pair is conformal), never below [`MIN_CURVATURE_RATIO`] times the
+//! longitudinal one (the equivalent ellipse of a conformal, worn pair: at most ≈ 7 times wider
+//! than long). A non-Hertzian patch (CONTACT) would be the full answer there.
+
+use serde::{Deserialize, Serialize};
+
+use super::DynamicsError;
+use super::interface::{ContactPoint, ContactSet, CreepForceLaw, CreepForces, CreepInput, MAX_CONTACTS};
+use crate::FieldError;
+use crate::contact::hertz::HertzShape;
+
+/// Smallest vertical weight cos δ + s·(F_y/N)·sin δ of a patch, as a fraction of cos δ.
+pub const MIN_VERTICAL_WEIGHT: f64 = 0.1;
+/// Smallest ratio of the transverse to the longitudinal curvature sum of a patch (equivalent
+/// ellipse of a conformal pair; Hertz axis ratio ≈ 0.14).
+pub const MIN_CURVATURE_RATIO: f64 = 0.05;
+
+/// One contact of a wheel with its load and forces: the record the wear reads.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PatchContact {
+    /// Geometry of the contact (profile positions, angle, radius, gap).
+    pub contact: ContactPoint,
+    /// Normal penetration (z − g)·cos δ, m (≤ 0: not touching).
+    pub penetration_m: f64,
+    /// Hertz semi-axis along the rolling direction, m (0 without load or curvatures).
+    pub a_m: f64,
+    /// Hertz semi-axis across, m.
+    pub b_m: f64,
+    /// Hertz maximum pressure, Pa.
+    pub pmax_pa: f64,
+    /// Longitudinal position of the contact relative to the axle (yawed wheelset), m.
+    pub longitudinal_position_m: f64,
+    /// Normal load, creepages and curvature sums passed to the creep law.
+    pub creep_input: CreepInput,
+    /// Creep forces returned by it (contact-plane axes, on the wheel).
+    pub forces: CreepForces,
+}
+
+/// Kinematics and load of one wheel, the input of [`wheel_loads`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct WheelState {
+    /// +1 for the left wheel, −1 for the right.
+    pub sgn: f64,
+    /// Forward speed V, m/s.
+    pub speed_m_s: f64,
+    /// Rolling radius of the wheelset's spin r_e (it spins at V/r_e; ξ = 1 − r/r_e − …), m.
+    pub r0_m: f64,
+    /// Nominal half distance of the contacts l0, m.
+    pub l0_m: f64,
+    /// Longitudinal curvature of the roller, 1/m (0 on track).
+    pub roller_curvature_per_m: f64,
+    /// Absolute yaw rate ψ̇ + Vκ, rad/s.
+    pub yaw_rate_rad_s: f64,
+    /// Lateral sliding in the track plane, (ẏ − V·y_t′)/V − (ψ − y_t′).
+    pub lateral_slip: f64,
+    /// Yaw relative to the rails ψ − y_t′, rad.
+    pub yaw_rad: f64,
+    /// Vertical load Q of this wheel, N.
+    pub vertical_load_n: f64,
+    /// Shear modulus G, Pa (for the linear spin stiffness).
+    pub shear_modulus_pa: f64,
+    /// Poisson ratio ν.
+    pub poisson_ratio: f64,
+}
+
+/// Forces of the rail on one wheel in the wheelset frame (before the rotation by ψ).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct WheelLoads {
+    /// Longitudinal, N.
+    pub fx_n: f64,
+    /// Lateral (track plane), N.
+    pub fy_n: f64,
+    /// Yaw moment about the wheelset centre, N·m.
+    pub mz_nm: f64,
+    /// Vertical, N.
+    pub fz_n: f64,
+    /// Vertical approach z of the wheel, m.
+    pub approach_m: f64,
+    /// Torque of the longitudinal creep forces about the axle, Σ Fx·r, N·m.
+    pub spin_torque_nm: f64,
+    /// Linear longitudinal creep stiffness of the patches about the axle, Σ G·c²·C11·r², N·m²
+    /// (Kalker 1990 table E.3): −∂(Σ Fx·r)/∂(rolling radius of the spin) × r_e² in the linear
+    /// limit, for the Newton step of the free spin.
+    pub spin_stiffness_nm2: f64,
+}
+
+/// Per-patch constants of one evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pre {
+    cs: f64,
+    sn: f64,
+    a2: f64,
+    b2: f64,
+    /// N per m^1.5 of vertical approach beyond the gap: (cos δ/k)^1.5.
+    stiff: f64,
+}
+
+/// Normal loads of the set for weights `w` (vertical component per unit normal load).
+fn solve_normal(
+    set: &[ContactPoint],
+    pre: &[Pre],
+    w: &[f64],
+    q: f64,
+    out: &mut [f64],
+) -> Result<f64, DynamicsError> {
+    let n = set.len();
+    if q <= 0.0 {
+        out[..n].fill(0.0);
+        return Ok(0.0);
+    }
+    // The lowest contact alone.
+    let j = (0..n)
+        .min_by(|&a, &b| set[a].gap_m.total_cmp(&set[b].gap_m))
+        .unwrap_or(0);
+    if n == 1 {
+        out[0] = q / w[0];
+        let z = if pre[0].stiff > 0.0 {
+            set[0].gap_m + (out[0] / pre[0].stiff).powf(2.0 / 3.0)
+        } else {
+            0.0
+        };
+        return Ok(z);
+    }
+    if pre
+        .iter()
+        .take(n)
+        .any(|p| !(p.stiff > 0.0 && p.stiff.is_finite()))
+    {
+        return Err(FieldError::new(
+            "contact",
+            "a contact of a multi-point set has no Hertz stiffness (degenerate curvatures)",
+        )
+        .into());
+    }
+    let mut z = set[j].gap_m + (q / (w[j] * pre[j].stiff)).powf(2.0 / 3.0);
+    for _ in 0..100 {
+        let (mut f, mut df) = (-q, 0.0);
+        for i in 0..n {
+            let d = z - set[i].gap_m;
+            if d > 0.0 {
+                let s = d.sqrt();
+                f += w[i] * pre[i].stiff * d * s;
+                df += 1.5 * w[i] * pre[i].stiff * s;
+            }
+        }
+        if f.abs() <= 1e-12 * q || df <= 0.0 {
+            break;
+        }
+        let next = z - f / df;
+        if next == z {
+            break;
+        }
+        z = next;
+    }
+    for i in 0..n {
+        let d = z - set[i].gap_m;
+        out[i] = if d > 0.0 { pre[i].stiff * d * d.sqrt() } else { 0.0 };
+    }
+    Ok(z)
+}
+
+/// The forces of the rail on one wheel with contact set `set`, kinematics `st`, material
+/// E* = G/(1 − ν) `e_star` (Pa) and creep law `creep`; with `record`, every patch's state is
+/// appended to it. No allocation without `record`.
+pub(crate) fn wheel_loads<C: CreepForceLaw>(
+    set: &ContactSet,
+    st: &WheelState,
+    e_star: f64,
+    creep: &C,
+    mut record: Option<&mut Vec<PatchContact>>,
+) -> Result<WheelLoads, DynamicsError> {
+    let pts = set.as_slice();
+    let n = pts.len();
+    if n == 0 {
+        return Ok(WheelLoads::default());
+    }
+    let shape = HertzShape::get();
+    let (v, kr, sgn) = (st.speed_m_s, st.roller_curvature_per_m, st.sgn);
+    let mut pre = [Pre::default(); MAX_CONTACTS];
+    for (p, c) in pre.iter_mut().zip(pts) {
+        let (sn, cs) = c.contact_angle_rad.sin_cos();
+        let a2 = cs * (1.0 / c.rolling_radius_m + kr);
+        let b2 = c.transverse_curvature_sum().max(MIN_CURVATURE_RATIO * a2);
+        if !(a2.is_finite() && b2.is_finite() && cs > 0.0) {
+            return Err(FieldError::new(
+                "contact",
+                format!(
+                    "contact at wheel y = {:.3} mm: angle {} rad / curvatures not usable",
+                    c.wheel_y_mm, c.contact_angle_rad
+                ),
+            )
+            .into());
+        }
+        let stiff = match shape.compliance(0.5 * a2, 0.5 * b2, e_star) {
+            Some(k) if k > 0.0 => (cs / k).powf(1.5),
+            _ => 0.0,
+        };
+        *p = Pre {
+            cs,
+            sn,
+            a2,
+            b2,
+            stiff,
+        };
+    }
+    let mut w = [0.0; MAX_CONTACTS];
+    let mut normal = [0.0; MAX_CONTACTS];
+    let mut forces = [CreepForces::default(); MAX_CONTACTS];
+    let mut inputs = [CreepInput::default(); MAX_CONTACTS];
+    let mut z = 0.0;
+    for pass in 0..2 {
+        for i in 0..n {
+            let mu = if pass == 0 || normal[i] <= 0.0 {
+                0.0
+            } else {
+                forces[i].fy_n / normal[i]
+            };
+            w[i] = (pre[i].cs + sgn * mu * pre[i].sn).max(MIN_VERTICAL_WEIGHT * pre[i].cs);
+        }
+        z = solve_normal(pts, &pre[..n], &w[..n], st.vertical_load_n, &mut normal)?;
+        for i in 0..n {
+            let c = &pts[i];
+            let p = &pre[i];
+            let r = c.rolling_radius_m;
+            let l = st.l0_m + c.lateral_offset_m;
+            inputs[i] = CreepInput {
+                normal_load_n: normal[i],
+                xi: 1.0 - r / st.r0_m - sgn * l * st.yaw_rate_rad_s / v,
+                eta: st.lateral_slip / p.cs,
+                phi_per_m: st.yaw_rate_rad_s * p.cs / v - sgn * p.sn * (1.0 / r + kr),
+                longitudinal_curvature_sum_per_m: p.a2,
+                transverse_curvature_sum_per_m: p.b2,
+                speed_m_s: v,
+            };
+            forces[i] = if normal[i] > 0.0 {
+                creep.creep_forces(&inputs[i])?
+            } else {
+                CreepForces::default()
+            };
+        }
+    }
+    let mut out = WheelLoads {
+        approach_m: z,
+        ..Default::default()
+    };
+    let psr = st.yaw_rad;
+    for i in 0..n {
+        let c = &pts[i];
+        let p = &pre[i];
+        let (nn, f) = (normal[i], forces[i]);
+        let r = c.rolling_radius_m;
+        let l = st.l0_m + c.lateral_offset_m;
+        let tn = p.sn / p.cs;
+        // Longitudinal contact position on the wheel of a yawed wheelset (0 on a straight
+        // rail only for δ = 0) and inclination β of the normal about the lateral axis.
+        let xc = sgn * r * psr * (l * kr + tn) / (1.0 + r * kr);
+        let beta = sgn * psr * kr * (r * tn - l) / (1.0 + r * kr);
+        let fxl = f.fx_n + nn * p.cs * beta;
+        let fyl = f.fy_n * p.cs - sgn * nn * p.sn;
+        out.fx_n += fxl;
+        out.fy_n += fyl;
+        out.mz_nm += xc * fyl - sgn * l * fxl + f.mz_nm * p.cs;
+        out.fz_n += nn * p.cs + sgn * f.fy_n * p.sn;
+        out.spin_torque_nm += f.fx_n * r;
+        if nn > 0.0 {
+            if let Some(h) = shape.patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star) {
+                let c11 = crate::contact::kalker::coefficients(h.a_m / h.b_m, st.poisson_ratio)
+                    .map_or(4.0, |k| k.c11);
+                out.spin_stiffness_nm2 += st.shear_modulus_pa * h.a_m * h.b_m * c11 * r * r;
+            }
+        }
+        if let Some(rec) = record.as_deref_mut() {
+            let hz = if nn > 0.0 {
+                shape.patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star)
+            } else {
+                None
+            };
+            rec.push(PatchContact {
+                contact: *c,
+                penetration_m: (z - c.gap_m) * p.cs,
+                a_m: hz.map_or(0.0, |h| h.a_m),
+                b_m: hz.map_or(0.0, |h| h.b_m),
+                pmax_pa: hz.map_or(0.0, |h| h.pmax_pa),
+                longitudinal_position_m: xc,
+                creep_input: inputs[i],
+                forces: f,
+            });
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::LinearCreep;
+
+    /// No tangential forces: a law with zero coefficients.
+    const NO_CREEP: LinearCreep = LinearCreep {
+        f11: 0.0,
+        f22: 0.0,
+        f23: 0.0,
+        f33: 0.0,
+    };
+
+    fn state(q: f64) -> WheelState {
+        WheelState {
+            sgn: -1.0,
+            speed_m_s: 30.0,
+            r0_m: 0.46,
+            l0_m: 0.75,
+            roller_curvature_per_m: 0.0,
+            yaw_rate_rad_s: 0.0,
+            lateral_slip: 0.0,
+            yaw_rad: 0.0,
+            vertical_load_n: q,
+            shear_modulus_pa: 82e9,
+            poisson_ratio: 0.28,
+        }
+    }
+
+    fn patch(angle: f64, gap_m: f64, r: f64, curv: f64) -> ContactPoint {
+        ContactPoint {
+            rolling_radius_m: r,
+            contact_angle_rad: angle,
+            transverse_curvature_sum_per_m: Some(curv),
+            gap_m,
+            ..Default::default()
+        }
+    }
+
+    /// The two-point split worked by hand (the check): tread δ1 ≈ 0, flange δ2 = 70°,
+    /// tangential forces neglected, Q = 80 kN and Y = 30 kN give N2 = Y/sin δ2 ≈ 32 kN and
+    /// N1 = Q − N2·cos δ2 ≈ 69 kN. The elastic solve fixes the split from the flange gap: the
+    /// gap for which the wheel's lateral force is 30 kN must give that split.
+    #[test]
+    fn two_point_split_matches_the_hand_statics() {
+        let (q, y_target) = (80e3, 30e3);
+        let d2 = 70f64.to_radians();
+        let e_star = 82e9 / 0.72;
+        let solve = |gap: f64| {
+            let mut set = ContactSet::default();
+            set.push(patch(0.0, 0.0, 0.46, 1.0 / 0.3));
+            set.push(patch(d2, gap, 0.475, 1.0 / 0.013 - 1.0 / 0.016));
+            let mut rec = Vec::new();
+            let w = wheel_loads(&set, &state(q), e_star, &NO_CREEP, Some(&mut rec)).unwrap();
+            (w, rec)
+        };
+        // Bisection on the flange gap (relative to the tread; negative: the flange is the lower
+        // contact) for |Y| = 30 kN (more gap, less flange load).
+        let (mut lo, mut hi) = (-1e-3, 1e-3);
+        for _ in 0..100 {
+            let m = 0.5 * (lo + hi);
+            if solve(m).0.fy_n.abs() > y_target {
+                lo = m
+            } else {
+                hi = m
+            }
+        }
+        let (w, rec) = solve(0.5 * (lo + hi));
+        let (n1, n2) = (rec[0].creep_input.normal_load_n, rec[1].creep_input.normal_load_n);
+        println!(
+            "gap {:.4} mm: N1 = {n1:.0} N, N2 = {n2:.0} N, Y = {:.0} N, Q = {:.0} N",
+            0.5e3 * (lo + hi),
+            w.fy_n,
+            w.fz_n
+        );
+        assert!((w.fy_n.abs() - y_target).abs() < 1.0);
+        assert!((n2 - y_target / d2.sin()).abs() < 2.0, "N2 {n2}");
+        assert!((n1 - (q - n2 * d2.cos())).abs() < 2.0, "N1 {n1}");
+        assert!((n2 / 1e3 - 31.9).abs() < 0.1 && (n1 / 1e3 - 69.1).abs() < 0.1);
+        assert!((w.fz_n - q).abs() < 1e-6 * q);
+        // The shared approach: both patches are penetrated by (z − g)·cos δ and carry
+        // N = (pen/k)^1.5 with their own Hertz compliance.
+        for p in &rec {
+            let c = &p.contact;
+            let k = HertzShape::get()
+                .compliance(
+                    0.5 * p.creep_input.longitudinal_curvature_sum_per_m,
+                    0.5 * p.creep_input.transverse_curvature_sum_per_m,
+                    e_star,
+                )
+                .unwrap();
+            let n = (p.penetration_m / k).powf(1.5);
+            assert!((n / p.creep_input.normal_load_n - 1.0).abs() < 1e-9);
+            assert!((p.penetration_m - (w.approach_m - c.gap_m) * c.contact_angle_rad.cos()).abs() < 1e-15);
+        }
+    }
+
+    /// The wheel's curvature along its circumference at a contact of angle δ is cos δ/r
+    /// (Meusnier), not 1/r: at a flange contact of 70° it is 0.34/r.
+    #[test]
+    fn longitudinal_curvature_is_cos_delta_over_r() {
+        let d: f64 = 1.2;
+        let set = ContactSet::single(patch(d, 0.0, 0.48, 40.0));
+        let mut rec = Vec::new();
+        wheel_loads(&set, &state(50e3), 82e9 / 0.72, &NO_CREEP, Some(&mut rec)).unwrap();
+        let ci = rec[0].creep_input;
+        assert!((ci.longitudinal_curvature_sum_per_m - d.cos() / 0.48).abs() < 1e-12);
+        // One patch carries the whole load: N cos δ = Q without friction.
+        assert!((ci.normal_load_n * d.cos() - 50e3).abs() < 1e-6);
+    }
+
+    /// A conformal or concave pair (worn profiles) gets the equivalent ellipse, never an error:
+    /// the transverse sum is held at MIN_CURVATURE_RATIO of the longitudinal one.
+    #[test]
+    fn concave_curvature_sum_gets_the_equivalent_ellipse() {
+        let set = ContactSet::single(patch(0.05, 0.0, 0.46, -3.0));
+        let mut rec = Vec::new();
+        wheel_loads(&set, &state(50e3), 82e9 / 0.72, &NO_CREEP, Some(&mut rec)).unwrap();
+        let ci = rec[0].creep_input;
+        let ratio = ci.transverse_curvature_sum_per_m / ci.longitudinal_curvature_sum_per_m;
+        assert!((ratio - MIN_CURVATURE_RATIO).abs() < 1e-12);
+        let p = &rec[0];
+        assert!(
+            p.a_m > 0.0 && p.b_m > p.a_m && p.b_m < 10.0 * p.a_m,
+            "{} {}",
+            p.a_m,
+            p.b_m
+        );
+    }
+}
