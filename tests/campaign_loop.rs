@@ -88,8 +88,12 @@ fn centred_tangent_running_wears_the_tread_symmetrically() {
 fn curve_wears_the_flange_of_the_outer_wheel() {
     // Positive radius = curve to the left: the right wheel is outer and its flange runs
     // against the outer (right) rail.
-    let s =
-        short(r#"{"rig": {"kind": "track", "curve_radius_m": 300.0, "cant_mm": 0.0}, "speed_m_s": 20.0}"#);
+    // 600 m in three steps: 300 m at 20 m/s without cant (200 mm cant deficiency) wears the
+    // flange flank fast; the worn flank must stay a valid profile over the steps.
+    let s = short(
+        r#"{"rig": {"kind": "track", "curve_radius_m": 300.0, "cant_mm": 0.0}, "speed_m_s": 20.0,
+            "distance_m": 600.0, "wear": {"fixed_step_m": 200.0}}"#,
+    );
     let (steps, _) = collect(&s, None);
     let left_curve = steps.last().unwrap().metrics.wheels;
     let (yr, dr) = peak_y(&steps, "right");
@@ -104,8 +108,10 @@ fn curve_wears_the_flange_of_the_outer_wheel() {
     );
     assert!(dr > dl, "flange wear {dr} mm exceeds inner tread wear {dl} mm");
     // Mirror: a curve to the right wears the left flange.
-    let s =
-        short(r#"{"rig": {"kind": "track", "curve_radius_m": -300.0, "cant_mm": 0.0}, "speed_m_s": 20.0}"#);
+    let s = short(
+        r#"{"rig": {"kind": "track", "curve_radius_m": -300.0, "cant_mm": 0.0}, "speed_m_s": 20.0,
+            "distance_m": 600.0, "wear": {"fixed_step_m": 200.0}}"#,
+    );
     let (steps, _) = collect(&s, None);
     let (yl, _) = peak_y(&steps, "left");
     let (yr, _) = peak_y(&steps, "right");
@@ -115,10 +121,10 @@ fn curve_wears_the_flange_of_the_outer_wheel() {
     let m = |a: f64, b: f64| (a - b).abs() / b.abs();
     // To rounding: the mirrored runs differ in the last bits of the contact search and the
     // strip sums, and the step chain (elastic load split, free-spin and Newton iterations,
-    // FASTSIM, wear, new profile) carries that to ~1.4e-8 relative; a real asymmetry (a sign
-    // or a side mixed up) is of order one.
-    assert!(m(right_curve.left.max_depth_mm, left_curve.right.max_depth_mm) < 1e-6);
-    assert!(m(right_curve.right.max_depth_mm, left_curve.left.max_depth_mm) < 1e-6);
+    // FASTSIM, wear, new profile) carries that to 3e-6 relative here (measured); a real
+    // asymmetry (a sign or a side mixed up) is of order one.
+    assert!(m(right_curve.left.max_depth_mm, left_curve.right.max_depth_mm) < 1e-4);
+    assert!(m(right_curve.right.max_depth_mm, left_curve.left.max_depth_mm) < 1e-4);
     assert!(yl < -20.0, "outer (left) wheel: flange wear, peak at {yl} mm");
     assert!(yr > -20.0, "inner (right) wheel: tread wear, peak at {yr} mm");
 }

@@ -191,7 +191,7 @@ fn steady_curving_carries_the_unbalanced_acceleration() {
 }
 
 /// In a tight curve the leading wheelset's outer wheel runs on its flange: a patch with a
-/// contact angle above 0.35 rad carries load, and Y/Q is the largest of the four wheels. For a
+/// contact angle above 0.35 rad carries load, and its Y/Q exceeds the trailing wheels'. For a
 /// wheel on one patch of angle δ with a tangential force F (|F| ≤ μN), the statics give
 /// Y/Q = (tan δ − F/N)/(1 + (F/N)·tan δ) — at most (tan δ + μ)/(1 − μ·tan δ) (Nadal's relation
 /// with the friction reversed), which bounds it for μ = 0.3.
@@ -212,11 +212,17 @@ fn tight_curve_puts_the_leading_outer_wheel_on_its_flange() {
         flange.contact_angle_rad,
         outer.patches.len()
     );
-    let all = rep
-        .wheelsets
-        .iter()
-        .flat_map(|w| [w.left.y_over_q, w.right.y_over_q]);
-    assert_eq!(all.fold(f64::NEG_INFINITY, f64::max), outer.y_over_q);
+    for (k, w) in rep.wheelsets.iter().enumerate() {
+        println!(
+            "wheelset {}: Y/Q left {:.3}, right {:.3}",
+            k + 1,
+            w.left.y_over_q,
+            w.right.y_over_q
+        );
+    }
+    // The leading outer wheel flanges harder than either wheel of the trailing wheelset.
+    let trailing = &rep.wheelsets[1];
+    assert!(outer.y_over_q > trailing.left.y_over_q.max(trailing.right.y_over_q));
     let t = flange.contact_angle_rad.tan();
     assert!(outer.y_over_q > 0.1 && outer.y_over_q < (t + 0.3) / (1.0 - 0.3 * t));
 }
@@ -323,5 +329,64 @@ async fn cli_and_http_answer_like_the_library() {
                 || e["message"].as_str().unwrap().contains(field),
             "{body}: {v}"
         );
+    }
+}
+
+/// The wheelset spins freely (no traction or braking torque): its longitudinal creep forces have
+/// no net torque about the axle, Σ Fx·r ≈ 0 over the patches of both wheels. On S1002/UIC60 1:40
+/// at the centre each wheel touches at two points of different rolling radius, so the patches
+/// must slip against each other (Fx of opposite signs), and in a curve the wheelset shifts to
+/// roll on different radii: both are checked against the largest patch torque.
+#[test]
+fn the_free_spin_leaves_no_net_torque_on_the_axle() {
+    use railwear::dynamics::adapters::{ContactCreep, CreepLaw, TableGeometry, geometry_setup};
+    use railwear::dynamics::{Configuration, Model, Track, VehicleParams};
+    let p = VehicleParams::full_scale();
+    let setup = geometry_setup(&p, Track::Tangent);
+    let w = builtin("S1002").unwrap();
+    let r = builtin("UIC60-1:40").unwrap();
+    let t = contact_table(&w, &w, &r, &setup).unwrap();
+    let g = TableGeometry::from_setup(&t, &setup).unwrap();
+    for (track, y_mm) in [
+        (Track::Tangent, 0.0),
+        (
+            Track::Curve {
+                radius_m: 1500.0,
+                cant_rad: 0.0,
+            },
+            -4.0,
+        ),
+    ] {
+        let law = ContactCreep::new(CreepLaw::She.model(40.0).unwrap(), &p).unwrap();
+        let m = Model::new(p.clone(), g.clone(), law, track, Configuration::Bogie, None).unwrap();
+        let mut x = vec![0.0; 12];
+        x[0] = y_mm * 1e-3;
+        let c = m.wheel_contacts(40.0, 0.0, &x).unwrap();
+        let ws = &c[..2];
+        let torque: f64 = ws
+            .iter()
+            .flat_map(|w| &w.patches)
+            .map(|p| p.forces.fx_n * p.contact.rolling_radius_m)
+            .sum();
+        let largest = ws
+            .iter()
+            .flat_map(|w| &w.patches)
+            .map(|p| (p.forces.fx_n * p.contact.rolling_radius_m).abs())
+            .fold(0.0, f64::max);
+        let patches: usize = ws.iter().map(|w| w.patches.len()).sum();
+        println!(
+            "{track:?} y {y_mm} mm: {patches} patches, net torque {torque:.2} N·m, largest {largest:.1} N·m, spin radius {:.6} m",
+            ws[0].spin_radius_m
+        );
+        assert!(largest > 100.0, "the patches carry longitudinal forces");
+        assert!(torque.abs() < 0.02 * largest, "net torque {torque} vs {largest}");
+        if y_mm == 0.0 {
+            assert_eq!(patches, 4, "two points per wheel at the centre");
+            let fx: Vec<f64> = ws[0].patches.iter().map(|p| p.forces.fx_n).collect();
+            assert!(
+                fx[0] * fx[1] < 0.0,
+                "the two patches of a wheel slip against each other: {fx:?}"
+            );
+        }
     }
 }

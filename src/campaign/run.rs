@@ -13,15 +13,24 @@ use crate::FieldError;
 use crate::contact::fastsim::{Fastsim, FastsimInput, Grid, TractionBound};
 use crate::dynamics::adapters::{ContactCreep, TableGeometry, geometry_setup};
 use crate::dynamics::{
-    Configuration, DynamicsError, IntegratorOptions, IrregularitySpec, Model, SimulationSpec, SpeedProgram,
-    Track, WheelSide, simulate,
+    Configuration, DynamicsError, IntegratorOptions, IrregularitySpec, Method, Model, SimulationSpec,
+    SpeedProgram, Track, WheelSide, simulate,
 };
 use crate::geometry::{ContactTable, GeometrySetup, LateralReference, contact_table};
 use crate::profile::{Profile, ProfileKind};
 use crate::wear::{Body, LateralSense, PatchWear, StepControl, UpdateOptions, WearAccumulator, apply_wear};
 
+/// Relative tolerance of the campaign's dynamics. 1e-5 instead of the analyses' 1e-6: on a
+/// worn S1002 in a 600 m curve with flange contact and irregularity (examples/curved-line,
+/// step 22) it ran 7× faster with the step's wear distance within 2e-6 and the largest Y/Q
+/// within 0.4 % of the 1e-6 result; 1e-4 moved Y/Q by 2 %.
+const CAMPAIGN_RTOL: f64 = 1e-5;
+/// Absolute tolerance of the campaign's dynamics, state units (m, m/s, rad, rad/s): 10 nm.
+const CAMPAIGN_ATOL: f64 = 1e-8;
+/// Step budget of the implicit retry of a stiff condition.
+const MAX_STIFF_STEPS: u64 = 200_000;
 /// Integrator step budget of one condition's simulation.
-const MAX_INTEGRATOR_STEPS: u64 = 2_000_000;
+const MAX_INTEGRATOR_STEPS: u64 = 400_000;
 
 /// What `on_step` tells the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -311,11 +320,25 @@ fn condition_wear(
         sample_dt_s: sim.sample_dt_s,
         integrator: IntegratorOptions {
             max_steps: MAX_INTEGRATOR_STEPS,
+            rtol: CAMPAIGN_RTOL,
+            atol: CAMPAIGN_ATOL,
             ..Default::default()
         },
         record_contacts: true,
     };
-    let h = simulate(&model, &sspec).map_err(|e| dyn_error(step, e))?;
+    // Flange contact on a worn profile can make the bogie stiff (the elastic flange patch and
+    // friction's vertical part): when the explicit integrator runs out of its step budget the
+    // condition is integrated again with the linearly implicit Rosenbrock 2(3) method.
+    let h = match simulate(&model, &sspec) {
+        Err(DynamicsError::TooManySteps { .. } | DynamicsError::StepTooSmall { .. }) => {
+            let mut stiff = sspec.clone();
+            stiff.integrator.method = Method::Rosenbrock23;
+            stiff.integrator.max_steps = MAX_STIFF_STEPS;
+            simulate(&model, &stiff)
+        }
+        other => other,
+    }
+    .map_err(|e| dyn_error(step, e))?;
     let [mx, my] = spec.contact.fastsim_grid;
     let mut fastsim = Fastsim::new(Grid { mx, my })?;
     let mut wheel_patch = PatchWear::new();

@@ -120,7 +120,7 @@ fn d_max_depth() -> f64 {
     crate::wear::update::DEFAULT_MAX_DEPTH_PER_STEP_MM
 }
 fn d_smoothing() -> f64 {
-    1.0
+    0.0
 }
 fn d_spacing() -> f64 {
     crate::wear::distribution::DEFAULT_SPACING_MM
@@ -151,7 +151,9 @@ pub struct WearSpec {
     /// Upper limit of a depth-controlled step, m.
     #[serde(default)]
     pub max_step_m: Option<f64>,
-    /// Gaussian smoothing width of the depth before the update, mm (default 1).
+    /// Extra Gaussian smoothing width of the depth before the update, mm (default 0: every
+    /// patch's wear is already spread over the patch's own width, so no feature is narrower
+    /// than the patch that made it; a width here stands for lateral wandering beyond that).
     #[serde(default = "d_smoothing")]
     pub smoothing_mm: f64,
     /// Lateral grid of the wear distribution, mm (default 0.1).

@@ -8,10 +8,11 @@ use serde::{Deserialize, Serialize};
 
 use super::DynamicsError;
 use super::excitation::{IrregularitySpec, SpeedProgram, TrackIrregularity};
+use super::interface::MAX_CONTACTS;
 use super::interface::{ContactSet, CreepForceLaw, WheelRailGeometry, WheelSide};
 use super::ode::OdeSystem;
 use super::params::VehicleParams;
-use super::wheel::{PatchContact, WheelLoads as WheelLoadsOut, WheelState, wheel_loads};
+use super::wheel::{FrictionRatios, PatchContact, WheelLoads as WheelLoadsOut, WheelState, wheel_loads};
 use crate::FieldError;
 use crate::error::check_range;
 
@@ -293,7 +294,7 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         let mut sets = [ContactSet::default(); 2];
         geo.contacts(WheelSide::Left, yr, &mut sets[0])?;
         geo.contacts(WheelSide::Right, yr, &mut sets[1])?;
-        let state = |sgn: f64, q: f64, r_e: f64| WheelState {
+        let state = |sgn: f64, q: f64, r_e: f64, spin_stiffness: bool| WheelState {
             sgn,
             speed_m_s: v,
             r0_m: r_e,
@@ -305,47 +306,74 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
             vertical_load_n: q,
             shear_modulus_pa: self.params.shear_modulus_pa,
             poisson_ratio: self.params.poisson_ratio,
+            spin_stiffness,
         };
-        // Both wheels for the wheelset spinning at V/r_e; with `record`, their patches.
+        // Both wheels for the wheelset spinning at V/r_e, one pass each with the friction ratios
+        // `mu` of the previous evaluation (updated); with `rec`, their patches.
         let both = |r_e: f64,
+                    mu: &mut [FrictionRatios; 2],
+                    stiffness: bool,
                     rec: Option<&mut [Vec<PatchContact>; 2]>|
          -> Result<[WheelLoadsOut; 2], DynamicsError> {
-            let (mut rl, mut rr) = match rec {
+            let (rl, rr) = match rec {
                 Some([a, b]) => (Some(a), Some(b)),
                 None => (None, None),
             };
+            let [ml, mr] = mu;
             Ok([
-                wheel_loads(&sets[0], &state(1.0, ql, r_e), e_star, &self.creep, rl.take())?,
-                wheel_loads(&sets[1], &state(-1.0, qr, r_e), e_star, &self.creep, rr.take())?,
+                wheel_loads(
+                    &sets[0],
+                    &state(1.0, ql, r_e, stiffness),
+                    e_star,
+                    &self.creep,
+                    Some(ml),
+                    rl,
+                )?,
+                wheel_loads(
+                    &sets[1],
+                    &state(-1.0, qr, r_e, stiffness),
+                    e_star,
+                    &self.creep,
+                    Some(mr),
+                    rr,
+                )?,
             ])
         };
         // Free spin (an unpowered wheelset): the longitudinal creep forces have no net torque
         // about the axle, Σ Fx·r = 0. Solved for the spin's rolling radius r_e by one linear
         // (Kalker C11) Newton step and one secant step from r0, always both (so the loads stay a
-        // smooth function of the state for the step-size control), r_e kept within ±5 % of r0.
-        // A torque of exactly 0 at r0 (a centred symmetric wheelset) needs no step.
+        // continuous function of the state for the step-size control), r_e kept within ±5 % of r0.
+        // A torque of exactly 0 at r0 (a centred symmetric wheelset) needs no step. Each
+        // evaluation carries friction's vertical part with the ratios F_y/N of the one before
+        // (the first has none), so the last is corrected like a second pass.
         let torque = |w: &[WheelLoadsOut; 2]| w[0].spin_torque_nm + w[1].spin_torque_nm;
+        let mut mu = [[0.0; MAX_CONTACTS]; 2];
+        let w0 = both(r0, &mut mu, true, None)?;
+        let t0 = torque(&w0);
+        let k = w0[0].spin_stiffness_nm2 + w0[1].spin_stiffness_nm2;
         let mut r_e = r0;
-        let mut w = both(r_e, None)?;
-        let t0 = torque(&w);
-        let k = w[0].spin_stiffness_nm2 + w[1].spin_stiffness_nm2;
         if t0 != 0.0 && k > 0.0 {
-            // T(r_e) ≈ T0 + k·(r_e − r0)/r0² (ξ = 1 − r/r_e grows with r_e).
+            // T(r_e) ≈ T0 − k·(r_e − r0)/r0²: ξ = 1 − r/r_e grows with r_e, Fx = −f11·ξ falls.
             let clamp = |r: f64| r.clamp(0.95 * r0, 1.05 * r0);
-            let r1 = clamp(r0 - t0 * r0 * r0 / k);
-            let w1 = both(r1, None)?;
-            let t1 = torque(&w1);
-            if t1 != t0 && r1 != r0 {
-                r_e = clamp(r1 - t1 * (r1 - r0) / (t1 - t0));
-                w = both(r_e, None)?;
+            let slope_lin = -k / (r0 * r0);
+            let r1 = clamp(r0 - t0 / slope_lin);
+            let t1 = torque(&both(r1, &mut mu, false, None)?);
+            // Secant slope, held at ≥ 10 % of the linear one in magnitude: where the patches
+            // slide the torque hardly changes with the spin, and a free secant would jump
+            // between the clamps with the sign of a tiny difference.
+            let slope = if r1 != r0 {
+                (t1 - t0) / (r1 - r0)
             } else {
-                r_e = r1;
-                w = w1;
-            }
+                slope_lin
+            };
+            r_e = clamp(r1 - t1 / slope.min(0.1 * slope_lin));
         }
+        let mu_last = mu;
+        let mut w = both(r_e, &mut mu, false, None)?;
         let mut recs: Option<[Vec<PatchContact>; 2]> = record.as_ref().map(|_| [Vec::new(), Vec::new()]);
         if recs.is_some() {
-            w = both(r_e, recs.as_mut())?;
+            let mut m = mu_last;
+            w = both(r_e, &mut m, false, recs.as_mut())?;
         }
         let (mut fx_sum, mut fy_sum, mut mz) = (0.0, 0.0, 0.0);
         for (k, (side, q)) in [(WheelSide::Left, ql), (WheelSide::Right, qr)]

@@ -82,6 +82,8 @@ pub(crate) struct WheelState {
     pub shear_modulus_pa: f64,
     /// Poisson ratio ν.
     pub poisson_ratio: f64,
+    /// Also compute [`WheelLoads::spin_stiffness_nm2`] (Kalker's C11 per patch).
+    pub spin_stiffness: bool,
 }
 
 /// Forces of the rail on one wheel in the wheelset frame (before the rotation by ψ).
@@ -180,14 +182,23 @@ fn solve_normal(
     Ok(z)
 }
 
+/// Friction ratios F_y/N of a wheel's patches, carried between evaluations.
+pub(crate) type FrictionRatios = [f64; MAX_CONTACTS];
+
 /// The forces of the rail on one wheel with contact set `set`, kinematics `st`, material
 /// E* = G/(1 − ν) `e_star` (Pa) and creep law `creep`; with `record`, every patch's state is
 /// appended to it. No allocation without `record`.
+///
+/// Friction's vertical part: with `ratios` = None, a first pass without it and a second with the
+/// first pass's F_y/N; with `ratios` = Some(r), one pass with the ratios in `r` (from a nearby
+/// evaluation, e.g. the previous step of the free-spin iteration), after which `r` holds this
+/// pass's ratios.
 pub(crate) fn wheel_loads<C: CreepForceLaw>(
     set: &ContactSet,
     st: &WheelState,
     e_star: f64,
     creep: &C,
+    ratios: Option<&mut FrictionRatios>,
     mut record: Option<&mut Vec<PatchContact>>,
 ) -> Result<WheelLoads, DynamicsError> {
     let pts = set.as_slice();
@@ -229,14 +240,20 @@ pub(crate) fn wheel_loads<C: CreepForceLaw>(
     let mut forces = [CreepForces::default(); MAX_CONTACTS];
     let mut inputs = [CreepInput::default(); MAX_CONTACTS];
     let mut z = 0.0;
-    for pass in 0..2 {
+    let (passes, mut mu_in) = match &ratios {
+        Some(r) => (1, **r),
+        None => (2, [0.0; MAX_CONTACTS]),
+    };
+    for pass in 0..passes {
         for i in 0..n {
-            let mu = if pass == 0 || normal[i] <= 0.0 {
-                0.0
-            } else {
-                forces[i].fy_n / normal[i]
-            };
-            w[i] = (pre[i].cs + sgn * mu * pre[i].sn).max(MIN_VERTICAL_WEIGHT * pre[i].cs);
+            if pass > 0 {
+                mu_in[i] = if normal[i] > 0.0 {
+                    forces[i].fy_n / normal[i]
+                } else {
+                    0.0
+                };
+            }
+            w[i] = (pre[i].cs + sgn * mu_in[i] * pre[i].sn).max(MIN_VERTICAL_WEIGHT * pre[i].cs);
         }
         z = solve_normal(pts, &pre[..n], &w[..n], st.vertical_load_n, &mut normal)?;
         for i in 0..n {
@@ -257,6 +274,15 @@ pub(crate) fn wheel_loads<C: CreepForceLaw>(
                 creep.creep_forces(&inputs[i])?
             } else {
                 CreepForces::default()
+            };
+        }
+    }
+    if let Some(r) = ratios {
+        for i in 0..MAX_CONTACTS {
+            r[i] = if i < n && normal[i] > 0.0 {
+                forces[i].fy_n / normal[i]
+            } else {
+                0.0
             };
         }
     }
@@ -283,7 +309,7 @@ pub(crate) fn wheel_loads<C: CreepForceLaw>(
         out.mz_nm += xc * fyl - sgn * l * fxl + f.mz_nm * p.cs;
         out.fz_n += nn * p.cs + sgn * f.fy_n * p.sn;
         out.spin_torque_nm += f.fx_n * r;
-        if nn > 0.0 {
+        if nn > 0.0 && st.spin_stiffness {
             if let Some(h) = shape.patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star) {
                 let c11 = crate::contact::kalker::coefficients(h.a_m / h.b_m, st.poisson_ratio)
                     .map_or(4.0, |k| k.c11);
@@ -337,6 +363,7 @@ mod tests {
             vertical_load_n: q,
             shear_modulus_pa: 82e9,
             poisson_ratio: 0.28,
+            spin_stiffness: false,
         }
     }
 
@@ -364,7 +391,7 @@ mod tests {
             set.push(patch(0.0, 0.0, 0.46, 1.0 / 0.3));
             set.push(patch(d2, gap, 0.475, 1.0 / 0.013 - 1.0 / 0.016));
             let mut rec = Vec::new();
-            let w = wheel_loads(&set, &state(q), e_star, &NO_CREEP, Some(&mut rec)).unwrap();
+            let w = wheel_loads(&set, &state(q), e_star, &NO_CREEP, None, Some(&mut rec)).unwrap();
             (w, rec)
         };
         // Bisection on the flange gap (relative to the tread; negative: the flange is the lower
@@ -415,7 +442,7 @@ mod tests {
         let d: f64 = 1.2;
         let set = ContactSet::single(patch(d, 0.0, 0.48, 40.0));
         let mut rec = Vec::new();
-        wheel_loads(&set, &state(50e3), 82e9 / 0.72, &NO_CREEP, Some(&mut rec)).unwrap();
+        wheel_loads(&set, &state(50e3), 82e9 / 0.72, &NO_CREEP, None, Some(&mut rec)).unwrap();
         let ci = rec[0].creep_input;
         assert!((ci.longitudinal_curvature_sum_per_m - d.cos() / 0.48).abs() < 1e-12);
         // One patch carries the whole load: N cos δ = Q without friction.
@@ -428,7 +455,7 @@ mod tests {
     fn concave_curvature_sum_gets_the_equivalent_ellipse() {
         let set = ContactSet::single(patch(0.05, 0.0, 0.46, -3.0));
         let mut rec = Vec::new();
-        wheel_loads(&set, &state(50e3), 82e9 / 0.72, &NO_CREEP, Some(&mut rec)).unwrap();
+        wheel_loads(&set, &state(50e3), 82e9 / 0.72, &NO_CREEP, None, Some(&mut rec)).unwrap();
         let ci = rec[0].creep_input;
         let ratio = ci.transverse_curvature_sum_per_m / ci.longitudinal_curvature_sum_per_m;
         assert!((ratio - MIN_CURVATURE_RATIO).abs() < 1e-12);

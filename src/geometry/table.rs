@@ -111,34 +111,57 @@ pub fn blend_sets<P: Blend>(
     fade_gap: f64,
     mut push: impl FnMut(P),
 ) {
-    let mut used = [false; 8];
-    for p in a {
-        let mut best: Option<(usize, f64)> = None;
-        for (j, q) in b.iter().enumerate().take(8) {
-            let d = (q.key_mm() - p.key_mm()).abs();
-            if !used[j] && d < match_tol_mm && best.is_none_or(|(_, bd)| d < bd) {
-                best = Some((j, d));
+    const CAP: usize = 8;
+    let mut pair: [Option<usize>; CAP] = [None; CAP];
+    let mut used = [false; CAP];
+    // First the contacts that are close on the wheel (the same contact in both rows); then a
+    // contact whose local minimum vanished is paired with one that appeared, within
+    // MOVED_FACTOR × the tolerance: the minimum moved fast between the rows. A jump of the
+    // lowest contact leaves both contacts in both rows, so they are paired with themselves in
+    // the first pass and never with each other.
+    for (tol, pass) in [(match_tol_mm, 0), (MOVED_FACTOR * match_tol_mm, 1)] {
+        for (i, p) in a.iter().enumerate().take(CAP) {
+            if pair[i].is_some() {
+                continue;
+            }
+            if pass == 1 && b.iter().take(CAP).enumerate().all(|(j, _)| used[j]) {
+                break;
+            }
+            let mut best: Option<(usize, f64)> = None;
+            for (j, q) in b.iter().enumerate().take(CAP) {
+                let d = (q.key_mm() - p.key_mm()).abs();
+                if !used[j] && d < tol && best.is_none_or(|(_, bd)| d < bd) {
+                    best = Some((j, d));
+                }
+            }
+            if let Some((j, _)) = best {
+                used[j] = true;
+                pair[i] = Some(j);
             }
         }
-        match best {
-            Some((j, _)) => {
-                used[j] = true;
-                push(p.lerp(&b[j], t));
-            }
+    }
+    for (i, p) in a.iter().enumerate().take(CAP) {
+        match pair[i] {
+            Some(j) => push(p.lerp(&b[j], t)),
             None => {
                 let g = p.gap();
                 push(p.with_gap(g + t * (fade_gap.max(g) - g)));
             }
         }
     }
-    for (j, q) in b.iter().enumerate() {
-        if j < 8 && used[j] {
+    for (j, q) in b.iter().enumerate().take(CAP) {
+        if used[j] {
             continue;
         }
         let g = q.gap();
         push(q.with_gap(g + (1.0 - t) * (fade_gap.max(g) - g)));
     }
 }
+
+/// Second-pass matching tolerance of [`blend_sets`], as a multiple of the first: a local
+/// minimum that vanished from one row is the one that appeared in the next when they are
+/// within 4 × 1.5 = 6 mm at full scale.
+pub const MOVED_FACTOR: f64 = 4.0;
 
 /// Per-side columns of the table (one value per lateral position).
 ///

@@ -290,9 +290,10 @@ impl WheelsetContactRequest {
                 vertical_load_n: self.vertical_load_n,
                 shear_modulus_pa: params.shear_modulus_pa,
                 poisson_ratio: params.poisson_ratio,
+                spin_stiffness: false,
             };
             let mut rec = Vec::new();
-            let w = wheel_loads(&set, &st, e_star, &law, Some(&mut rec)).map_err(super::field_error)?;
+            let w = wheel_loads(&set, &st, e_star, &law, None, Some(&mut rec)).map_err(super::field_error)?;
             sides.push(WheelReport::new(&rec, w.fy_n, w.fz_n, w.approach_m, sgn));
         }
         let right = sides.pop().expect("two sides");
