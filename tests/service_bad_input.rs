@@ -142,7 +142,7 @@ fn cases() -> Vec<Case> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn malformed_requests_get_4xx_with_the_error_shape_and_store_nothing() {
     let dir = support::temp_dir("bad-input");
-    let store = Store::open(&dir.join("db.sqlite"), 4).await.unwrap();
+    let store = Store::open_sqlite(&dir.join("db.sqlite"), 4).await.unwrap();
     let shared = Shared::new(store, Arc::new(DemoRunner), WorkerConfig::default());
     let (_stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     let app = app_with(AppState {

@@ -161,23 +161,26 @@ async fn cancel_running_and_queued_campaigns_then_delete() {
         "cancelled"
     );
 
-    // Running: stops between steps; committed steps stay.
+    // Running: cannot be deleted; a cancel ends it at once (even mid-step); committed steps stay.
+    let r = c
+        .delete(srv.url(&format!("/campaigns/{a}")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 409, "DELETE of a running campaign");
     let r = c
         .post(srv.url(&format!("/campaigns/{a}/cancel")))
         .send()
         .await
         .unwrap();
     assert_eq!(r.status(), 202);
-    let r = c
-        .delete(srv.url(&format!("/campaigns/{a}")))
-        .send()
-        .await
-        .unwrap();
-    let ended = if r.status() == 409 {
-        wait_end(&c, &srv.base, a, T).await
-    } else {
-        panic!("DELETE of a running campaign answered {}", r.status())
-    };
+    let t0 = std::time::Instant::now();
+    let ended = wait_end(&c, &srv.base, a, T).await;
+    assert!(
+        t0.elapsed() < Duration::from_secs(2),
+        "cancel took {:?}",
+        t0.elapsed()
+    );
     assert_eq!(ended["status"], "cancelled");
     let h = get_json(&c, &srv.url(&format!("/campaigns/{a}/history"))).await;
     let n = h["steps"].as_array().unwrap().len();

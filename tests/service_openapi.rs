@@ -196,7 +196,7 @@ fn every_schema_reference_resolves() {
 async fn every_operation_answers_a_documented_status() {
     let spec = parse();
     let dir = support::temp_dir("openapi");
-    let store = Store::open(&dir.join("db.sqlite"), 4).await.unwrap();
+    let store = Store::open_sqlite(&dir.join("db.sqlite"), 4).await.unwrap();
     let shared = Shared::new(store, Arc::new(DemoRunner), WorkerConfig::default());
     let (_stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     let _worker = Worker::start(shared.clone(), stop_rx.clone()).unwrap();

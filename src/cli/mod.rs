@@ -48,9 +48,18 @@ pub struct ServeArgs {
     /// Address to listen on.
     #[arg(long, default_value = "127.0.0.1:8080")]
     pub bind: std::net::SocketAddr,
-    /// SQLite database file (created if missing).
+    /// SQLite database file (created if missing) or a PostgreSQL URL (`postgres://…`) shared
+    /// by many api and worker processes.
     #[arg(long, default_value = "./railwear.db")]
-    pub db: std::path::PathBuf,
+    pub db: String,
+    /// What this process does: `all` (API and workers), `api` (HTTP only, never claims), or
+    /// `worker` (claims and runs campaigns; serves only /healthz and /metrics).
+    #[arg(long, value_enum, default_value_t = RoleArg::All)]
+    pub role: RoleArg,
+    /// A campaign whose worker died this many times (lease expired) fails, naming the attempts;
+    /// graceful stops do not count.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub max_attempts: u32,
     /// Campaigns run at once (default: half the CPUs, at least 1).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub workers: Option<u16>,
@@ -63,6 +72,17 @@ pub struct ServeArgs {
     /// uniform wear, not physics; see src/worker/demo.rs).
     #[arg(long, value_enum, default_value_t = RunnerKind::Campaign, hide = true)]
     pub runner: RunnerKind,
+}
+
+/// `--role` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RoleArg {
+    /// API and workers in one process.
+    All,
+    /// HTTP API only.
+    Api,
+    /// Workers only (/healthz and /metrics).
+    Worker,
 }
 
 /// Campaign implementations selectable at start-up.
@@ -157,13 +177,20 @@ fn serve(args: ServeArgs) -> Result<(), CliError> {
             std::sync::Arc::new(crate::worker::demo::DemoRunner)
         }
     };
+    let role = match args.role {
+        RoleArg::All => crate::http::Role::All,
+        RoleArg::Api => crate::http::Role::Api,
+        RoleArg::Worker => crate::http::Role::Worker,
+    };
     let cfg = crate::http::ServeConfig {
         bind: args.bind,
         db: args.db,
+        role,
         runner,
         worker: crate::worker::WorkerConfig {
             workers,
             lease: std::time::Duration::from_secs_f64(args.lease_secs),
+            max_attempts: i64::from(args.max_attempts),
             ..Default::default()
         },
     };

@@ -4,11 +4,14 @@
 //!   202 `{"id", "status": "queued"}` with `Location: /campaigns/{id}`; 422 names the bad field.
 //! - `GET /campaigns?status=&limit=&offset=` — newest first, `{"campaigns", "total", "limit", "offset"}`.
 //! - `GET /campaigns/{id}` — the [`Campaign`](crate::store::Campaign) (spec, status, progress, ETA, error).
-//! - `GET /campaigns/{id}/history` — `{"id", "steps": [metrics of step 0, 1, …]}`, verbatim as stored.
+//! - `GET /campaigns/{id}/history` — `{"id", "steps": [metrics of step 0, 1, …]}`, verbatim as stored,
+//!   streamed from the database in pages of [`HISTORY_PAGE`] steps (memory bounded for any length).
 //! - `GET /campaigns/{id}/profiles[/{step}]?format=json|csv|prw&name=` — profiles of the last
 //!   (or the given) step; CSV and SIMPACK give one profile (`name`, default the first).
 //! - `GET /campaigns/{id}/events` — SSE: a `progress` snapshot, one `progress` event per newly
-//!   committed step (strictly increasing), then one `end` event; the stream ends.
+//!   committed step (strictly increasing), then one `end` event; the stream ends. Fed from the
+//!   database, so any API process answers for a campaign any worker runs: woken by this
+//!   process's workers or PostgreSQL NOTIFY, and polling every [`SSE_POLL`] as the fallback.
 //! - `POST /campaigns/{id}/cancel` — queued: cancelled at once (200); running: stops between steps (202).
 //! - `DELETE /campaigns/{id}` — 204; 409 while running.
 
@@ -174,12 +177,50 @@ async fn history(
     if !st.shared.store.exists(id).await? {
         return Err(not_found(id));
     }
-    let steps = st.shared.store.history(id).await?;
-    Ok(json_text(
+    let store = st.shared.store.clone();
+    // (after, first entry still to write, finished)
+    let pages = futures_util::stream::unfold((None::<i64>, true, false), move |(after, first, done)| {
+        let store = store.clone();
+        async move {
+            if done {
+                return None;
+            }
+            let page = match store.history(id, after, HISTORY_PAGE).await {
+                Ok(p) => p,
+                Err(e) => {
+                    tracing::error!("history of campaign {id}: {e}");
+                    return Some((Err(std::io::Error::other(e.to_string())), (after, first, true)));
+                }
+            };
+            let mut chunk = String::new();
+            if first {
+                chunk.push_str(&format!("{{\"id\":{id},\"steps\":["));
+            }
+            for (i, m) in page.iter().enumerate() {
+                if !(first && i == 0) {
+                    chunk.push(',');
+                }
+                chunk.push_str(m);
+            }
+            let last = (page.len() as i64) < HISTORY_PAGE;
+            if last {
+                chunk.push_str("]}");
+            }
+            let next = after.map_or(page.len() as i64 - 1, |a| a + page.len() as i64);
+            let first = first && page.is_empty();
+            Some((Ok(axum::body::Bytes::from(chunk)), (Some(next), first, last)))
+        }
+    });
+    Ok((
         StatusCode::OK,
-        format!("{{\"id\":{id},\"steps\":[{}]}}", steps.join(",")),
-    ))
+        [(header::CONTENT_TYPE, "application/json")],
+        Body::from_stream(pages),
+    )
+        .into_response())
 }
+
+/// Steps per database read of a streamed history.
+pub const HISTORY_PAGE: i64 = 256;
 
 async fn latest_profiles(
     State(st): State<AppState>,
@@ -353,14 +394,7 @@ async fn cancel(
     match st.shared.store.request_cancel(id).await? {
         CancelOutcome::NotFound => Err(not_found(id)),
         CancelOutcome::Cancelled => {
-            let _ = st.shared.events.send(CampaignEvent {
-                id,
-                status: Status::Cancelled,
-                step: None,
-                distance_m: 0.0,
-                progress: 0.0,
-                error: None,
-            });
+            st.shared.changed(id);
             Ok(Json(json!({"id": id, "status": "cancelled"})).into_response())
         }
         CancelOutcome::Requested => {
@@ -395,17 +429,21 @@ async fn remove(
     }
 }
 
-/// How often an SSE stream re-reads the campaign when no event came (covers missed events).
-const SSE_POLL: Duration = Duration::from_secs(2);
+/// How often an SSE stream re-reads the database when nothing woke it (the fallback on SQLite
+/// across processes, and on PostgreSQL when a notification was missed).
+pub const SSE_POLL: Duration = Duration::from_millis(500);
 
 struct SseState {
     st: AppState,
     id: i64,
-    rx: tokio::sync::broadcast::Receiver<CampaignEvent>,
-    snapshot_due: bool,
+    rx: tokio::sync::broadcast::Receiver<i64>,
+    total_distance_m: f64,
+    /// Events read from the database, not yet sent.
+    pending: std::collections::VecDeque<CampaignEvent>,
+    snapshot_sent: bool,
     done: bool,
-    /// Last step sent: older or repeated progress events (queued before the snapshot) are skipped.
-    last_step: Option<u32>,
+    /// Last step sent.
+    last_step: Option<i64>,
 }
 
 fn sse_event(ev: &CampaignEvent) -> Event {
@@ -420,16 +458,59 @@ fn sse_event(ev: &CampaignEvent) -> Event {
         .unwrap_or_else(|_| Event::default().event(name))
 }
 
-async fn snapshot(st: &AppState, id: i64) -> Option<CampaignEvent> {
-    let c = st.shared.store.get(id).await.ok()??;
-    Some(CampaignEvent {
-        id,
+fn snapshot_event(c: &crate::store::Campaign) -> CampaignEvent {
+    CampaignEvent {
+        id: c.id,
         status: c.status,
         step: c.last_step.map(|s| s as u32),
         distance_m: c.distance_done_m,
         progress: c.progress,
-        error: c.error,
-    })
+        error: c.error.clone(),
+    }
+}
+
+impl SseState {
+    /// Read the campaign, then the steps after the last one sent; queue a progress event per
+    /// new step and, if it has ended, the end event. (The campaign is read first, so an ended
+    /// campaign's steps are all committed by the time they are read.)
+    async fn refresh(&mut self) -> Option<()> {
+        let c = self.st.shared.store.get(self.id).await.ok()??;
+        self.total_distance_m = c.total_distance_m;
+        if !self.snapshot_sent {
+            self.snapshot_sent = true;
+            self.last_step = c.last_step;
+            self.done = c.status.is_terminal();
+            self.pending.push_back(snapshot_event(&c));
+            return Some(());
+        }
+        let steps = self
+            .st
+            .shared
+            .store
+            .steps_since(self.id, self.last_step)
+            .await
+            .ok()?;
+        for m in steps {
+            self.last_step = Some(m.step);
+            self.pending.push_back(CampaignEvent {
+                id: self.id,
+                status: Status::Running,
+                step: Some(m.step as u32),
+                distance_m: m.distance_m,
+                progress: if self.total_distance_m > 0.0 {
+                    (m.distance_m / self.total_distance_m).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                },
+                error: None,
+            });
+        }
+        if c.status.is_terminal() {
+            self.done = true;
+            self.pending.push_back(snapshot_event(&c));
+        }
+        Some(())
+    }
 }
 
 async fn events(
@@ -445,49 +526,33 @@ async fn events(
         st,
         id,
         rx,
-        snapshot_due: true,
+        total_distance_m: 0.0,
+        pending: Default::default(),
+        snapshot_sent: false,
         done: false,
         last_step: None,
     };
     let stream = futures_util::stream::unfold(state, |mut s| async move {
-        if s.done {
-            return None;
-        }
         loop {
-            if s.snapshot_due {
-                s.snapshot_due = false;
-                let ev = snapshot(&s.st, s.id).await?;
-                s.done = ev.status.is_terminal();
-                s.last_step = ev.step.max(s.last_step);
+            if let Some(ev) = s.pending.pop_front() {
                 return Some((Ok(sse_event(&ev)), s));
             }
-            let mut shutdown = s.st.shutdown.clone();
-            tokio::select! {
-                r = s.rx.recv() => match r {
-                    Ok(ev) if ev.id == s.id => {
-                        let stale = !ev.status.is_terminal()
-                            && s.last_step.is_some()
-                            && ev.step <= s.last_step;
-                        if !stale {
-                            s.done = ev.status.is_terminal();
-                            s.last_step = ev.step.max(s.last_step);
-                            return Some((Ok(sse_event(&ev)), s));
-                        }
-                    }
-                    Ok(_) => {}
-                    Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => s.snapshot_due = true,
-                    Err(tokio::sync::broadcast::error::RecvError::Closed) => return None,
-                },
-                _ = tokio::time::sleep(SSE_POLL) => {
-                    if let Some(ev) = snapshot(&s.st, s.id).await
-                        && ev.status.is_terminal()
-                    {
-                        s.done = true;
-                        return Some((Ok(sse_event(&ev)), s));
-                    }
-                }
-                _ = async { let _ = shutdown.wait_for(|x| *x).await; } => return None,
+            if s.done {
+                return None;
             }
+            if s.snapshot_sent {
+                let mut shutdown = s.st.shutdown.clone();
+                tokio::select! {
+                    r = s.rx.recv() => match r {
+                        Ok(x) if x != s.id => continue,
+                        Ok(_) | Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {}
+                        Err(tokio::sync::broadcast::error::RecvError::Closed) => return None,
+                    },
+                    _ = tokio::time::sleep(SSE_POLL) => {}
+                    _ = async { let _ = shutdown.wait_for(|x| *x).await; } => return None,
+                }
+            }
+            s.refresh().await?;
         }
     });
     Ok(Sse::new(stream).keep_alive(KeepAlive::new().interval(Duration::from_secs(15))))

@@ -16,7 +16,6 @@ pub mod metrics;
 pub mod static_files;
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use axum::Router;
@@ -65,6 +64,12 @@ pub fn app_with(state: AppState) -> Router {
     finish(stateless().merge(stateful))
 }
 
+/// The routes of a `--role worker` process: `/healthz` and `/metrics` only.
+pub fn worker_app(state: AppState) -> Router {
+    let stateful = metrics::router().with_state(state);
+    finish(Router::new().route("/healthz", get(healthz)).merge(stateful))
+}
+
 async fn method_not_allowed(method: axum::http::Method, uri: axum::http::Uri) -> ApiError {
     ApiError::new(
         axum::http::StatusCode::METHOD_NOT_ALLOWED,
@@ -85,8 +90,9 @@ async fn not_found(uri: axum::http::Uri) -> ApiError {
     )
 }
 
-/// Run a blocking physics computation off the async runtime; a panic becomes a 500-free
-/// error naming the computation (it should never happen, but must not take the server down).
+/// Run a blocking physics computation off the async runtime; a panic is logged and answered
+/// 500 with a short message naming the computation (it should never happen, but must not take
+/// the server down, nor be blamed on the client's input).
 pub async fn run_blocking<T, F>(what: &'static str, f: F) -> Result<T, ApiError>
 where
     F: FnOnce() -> Result<T, ApiError> + Send + 'static,
@@ -97,11 +103,9 @@ where
         Err(e) => {
             tracing::error!("{what} panicked: {e}");
             Err(ApiError::new(
-                axum::http::StatusCode::UNPROCESSABLE_ENTITY,
+                axum::http::StatusCode::INTERNAL_SERVER_ERROR,
                 "",
-                format!(
-                    "{what} could not be computed for this input (internal error: {e}); please report it"
-                ),
+                format!("internal error in {what}; it was logged, please report it"),
             ))
         }
     }
@@ -117,54 +121,98 @@ pub async fn serve(addr: SocketAddr) -> std::io::Result<()> {
         .await
 }
 
+/// What a `serve` process does (`--role`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// HTTP API and workers in one process (the default).
+    All,
+    /// HTTP API only: never claims work.
+    Api,
+    /// Workers only: claims and runs campaigns; serves `/healthz` and `/metrics`.
+    Worker,
+}
+
+impl Role {
+    /// The flag's value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Role::All => "all",
+            Role::Api => "api",
+            Role::Worker => "worker",
+        }
+    }
+}
+
 /// Settings of [`serve_campaigns`].
 pub struct ServeConfig {
     /// Address to listen on (port 0: any free port; the bound address is printed).
     pub bind: SocketAddr,
-    /// SQLite database file (created if missing).
-    pub db: PathBuf,
+    /// SQLite database file (created if missing) or `postgres://` URL.
+    pub db: String,
+    /// What this process does.
+    pub role: Role,
     /// The campaign implementation.
     pub runner: Arc<dyn crate::worker::CampaignRunner>,
     /// Worker settings (number of workers, lease).
     pub worker: crate::worker::WorkerConfig,
 }
 
-/// Open the store, start the workers, bind and serve every route until Ctrl-C / SIGTERM; then
-/// stop claiming, let running campaigns checkpoint their current step, and exit. Prints
-/// `listening on http://ADDR` on stderr once bound.
-pub async fn serve_campaigns(cfg: ServeConfig) -> Result<(), String> {
+/// Open the store, start the workers (roles `all`, `worker`), bind and serve the role's routes
+/// until Ctrl-C / SIGTERM; then stop claiming, let running campaigns checkpoint their current
+/// step, and exit. Prints `listening on http://ADDR` on stderr once bound.
+pub async fn serve_campaigns(mut cfg: ServeConfig) -> Result<(), String> {
+    let shown = crate::store::redact(&cfg.db);
     let store = crate::store::Store::open(&cfg.db, 8)
         .await
-        .map_err(|e| format!("cannot open {}: {e}", cfg.db.display()))?;
+        .map_err(|e| format!("cannot open {shown}: {e}"))?;
+    cfg.worker.claims = cfg.role != Role::Api;
     let shared = crate::worker::Shared::new(store.clone(), cfg.runner, cfg.worker);
     let listener = tokio::net::TcpListener::bind(cfg.bind)
         .await
         .map_err(|e| format!("cannot listen on {}: {e}", cfg.bind))?;
     let addr = listener.local_addr().map_err(|e| e.to_string())?;
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let worker = crate::worker::Worker::start(shared.clone(), stop_rx.clone()).map_err(|e| e.to_string())?;
+    let worker = if shared.config.claims {
+        Some(crate::worker::Worker::start(shared.clone(), stop_rx.clone()).map_err(|e| e.to_string())?)
+    } else {
+        None
+    };
+    let pg_listener = crate::worker::start_listener(shared.clone(), stop_rx.clone());
     tokio::spawn(async move {
         shutdown_signal().await;
         tracing::info!("shutting down: no new claims, checkpointing running campaigns");
         let _ = stop_tx.send(true);
     });
+    let workers = if shared.config.claims {
+        format!("{} worker(s)", shared.config.workers)
+    } else {
+        "no workers".to_string()
+    };
     eprintln!(
-        "listening on http://{addr} (database {}, runner {}, {} worker(s))",
-        cfg.db.display(),
+        "listening on http://{addr} (database {shown}, runner {}, {workers}, role {})",
         shared.runner.name(),
-        shared.config.workers
+        cfg.role.as_str()
     );
     let state = AppState {
         shared,
         shutdown: stop_rx.clone(),
     };
+    let app = match cfg.role {
+        Role::Worker => worker_app(state),
+        Role::All | Role::Api => app_with(state),
+    };
     let mut graceful = stop_rx;
-    let served = axum::serve(listener, app_with(state))
+    let served = axum::serve(listener, app)
         .with_graceful_shutdown(async move {
             let _ = graceful.wait_for(|s| *s).await;
         })
         .await;
-    worker.shutdown().await;
+    if let Some(w) = worker {
+        w.shutdown().await;
+    }
+    if let Some(l) = pg_listener {
+        let _ = l.await;
+    }
     store.close().await;
     served.map_err(|e| format!("serving on {addr}: {e}"))
 }

@@ -1,19 +1,26 @@
-//! The campaign store: SQLite through sqlx (runtime queries, no database at compile time).
+//! The campaign store: one contract ([`Backend`]), two sqlx implementations with runtime
+//! queries and their own embedded migrations:
 //!
-//! One file in WAL mode with a busy timeout; a pool of exactly one writer connection (every
-//! write goes through it, so claims are atomic and writers never contend) and a read pool.
-//! The schema is in `migrations/`, embedded with `sqlx::migrate!` and applied on open.
-//! JSON columns hold serde_json text, stored and returned verbatim.
+//! - [`sqlite::SqliteStore`] (the embedded default, `--db PATH`): one file in WAL mode with a
+//!   busy timeout, a pool of exactly one writer connection (every write goes through it, so
+//!   claims are atomic and writers never contend) and a read pool; `migrations/sqlite/`.
+//! - [`postgres::PgStore`] (`--db postgres://…`): many API and worker processes on many machines
+//!   share one server; claims by `FOR UPDATE SKIP LOCKED`, lease times on the server's clock,
+//!   `NOTIFY` on submission, step commit, end and cancel; `migrations/postgres/`.
+//!
+//! [`Store`] is the one the service holds: either backend behind the same methods.
+//! JSON columns hold serde_json text, stored and returned verbatim (byte for byte).
+//!
+//! Leases are fenced per claim ([`Lease`]): every heartbeat, step commit, finish and release
+//! names the owner and the attempt, and writes nothing when either no longer matches.
 
-use std::path::Path;
+pub mod postgres;
+pub mod sqlite;
+
+use std::future::Future;
 use std::str::FromStr;
-use std::time::Duration;
 
 use serde::Serialize;
-use sqlx::Row;
-use sqlx::sqlite::{
-    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
-};
 
 /// A store failure (I/O, SQL, migration).
 #[derive(Debug, thiserror::Error)]
@@ -24,6 +31,9 @@ pub enum StoreError {
     /// Applying the embedded migrations failed.
     #[error("database migration: {0}")]
     Migrate(#[from] sqlx::migrate::MigrateError),
+    /// A stored value that the service cannot read (e.g. an unknown status).
+    #[error("stored data: {0}")]
+    Data(String),
 }
 
 /// Campaign status.
@@ -115,11 +125,24 @@ pub struct Campaign {
     pub cancel_requested: bool,
 }
 
+/// The fencing token of one claim: the owner name (unique per claim) and the attempt number
+/// (the campaign's claim count after this claim). Every heartbeat, step commit, finish and
+/// release is conditional on both, so a worker that lost its lease can never write again.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Lease {
+    /// Lease owner, unique per claim.
+    pub owner: String,
+    /// Attempt number of this claim (1 for the first claim).
+    pub attempt: i64,
+}
+
 /// A campaign claimed by a worker.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, sqlx::FromRow)]
 pub struct Claimed {
     /// Campaign id.
     pub id: i64,
+    /// Attempt number of this claim (see [`Lease`]).
+    pub attempts: i64,
     /// Normalised spec text.
     pub spec: String,
     /// Total distance, m.
@@ -152,7 +175,7 @@ pub struct StepRecord {
 }
 
 /// A stored step's profiles.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, sqlx::FromRow)]
 pub struct StepProfiles {
     /// Step index.
     pub step: i64,
@@ -188,11 +211,74 @@ pub enum DeleteOutcome {
     Running,
 }
 
-/// The store: writer and reader pools on one SQLite file.
-#[derive(Debug, Clone)]
-pub struct Store {
-    writer: SqlitePool,
-    reader: SqlitePool,
+/// Campaign columns the API shows, in [`CampaignRow`] order.
+pub(crate) const CAMPAIGN_COLUMNS: &str = "id, runner, spec, status, total_distance_m, distance_done_m, last_step, eta_s, \
+     run_seconds, created_at, started_at, finished_at, error, attempts, cancel_requested";
+
+/// A campaign row as stored (see [`Campaign`]).
+#[derive(Debug, sqlx::FromRow)]
+pub(crate) struct CampaignRow {
+    id: i64,
+    runner: String,
+    spec: String,
+    status: String,
+    total_distance_m: f64,
+    distance_done_m: f64,
+    last_step: Option<i64>,
+    eta_s: Option<f64>,
+    run_seconds: f64,
+    created_at: f64,
+    started_at: Option<f64>,
+    finished_at: Option<f64>,
+    error: Option<String>,
+    attempts: i64,
+    cancel_requested: bool,
+}
+
+impl TryFrom<CampaignRow> for Campaign {
+    type Error = StoreError;
+    fn try_from(r: CampaignRow) -> Result<Campaign, StoreError> {
+        let total = r.total_distance_m;
+        let done = r.distance_done_m;
+        Ok(Campaign {
+            id: r.id,
+            runner: r.runner,
+            spec: serde_json::from_str(&r.spec).unwrap_or(serde_json::Value::Null),
+            status: r.status.parse().map_err(StoreError::Data)?,
+            total_distance_m: total,
+            distance_done_m: done,
+            progress: if total > 0.0 {
+                (done / total).clamp(0.0, 1.0)
+            } else {
+                0.0
+            },
+            last_step: r.last_step,
+            eta_s: r.eta_s,
+            run_seconds: r.run_seconds,
+            created_at: r.created_at,
+            started_at: r.started_at,
+            finished_at: r.finished_at,
+            error: r.error,
+            attempts: r.attempts,
+            cancel_requested: r.cancel_requested,
+        })
+    }
+}
+
+/// A committed step as the SSE stream reports it.
+#[derive(Debug, Clone, Copy, PartialEq, sqlx::FromRow)]
+pub struct StepMark {
+    /// Step index.
+    pub step: i64,
+    /// Cumulative distance, m.
+    pub distance_m: f64,
+}
+
+/// The error of a campaign that ran out of attempts.
+pub(crate) fn attempts_error(lost: i64, attempts: i64) -> String {
+    format!(
+        "the workers running it stopped {lost} times without finishing (lease expired; {attempts} attempt(s) in all, --max-attempts reached)"
+    )
 }
 
 /// Current time, Unix seconds.
@@ -203,434 +289,294 @@ pub fn now_s() -> f64 {
         .unwrap_or(0.0)
 }
 
-const CAMPAIGN_COLUMNS: &str = "id, runner, spec, status, total_distance_m, distance_done_m, last_step, eta_s, \
-     run_seconds, created_at, started_at, finished_at, error, attempts, cancel_requested";
+/// What a campaign store does; [`sqlite::SqliteStore`] and [`postgres::PgStore`] implement it
+/// and `tests/store_contract.rs` runs one suite against both.
+pub trait Backend: Send + Sync {
+    /// Store a new queued campaign of `runner`; returns its id (and wakes idle workers).
+    fn insert_campaign(
+        &self,
+        runner: &str,
+        spec: &serde_json::Value,
+        total_distance_m: f64,
+    ) -> impl Future<Output = Result<i64, StoreError>> + Send;
+    /// One campaign.
+    fn get(&self, id: i64) -> impl Future<Output = Result<Option<Campaign>, StoreError>> + Send;
+    /// A page of campaigns, newest first, optionally of one status, and the total count.
+    fn list(
+        &self,
+        status: Option<Status>,
+        limit: i64,
+        offset: i64,
+    ) -> impl Future<Output = Result<(Vec<Campaign>, i64), StoreError>> + Send;
+    /// Whether campaign `id` exists.
+    fn exists(&self, id: i64) -> impl Future<Output = Result<bool, StoreError>> + Send;
+    /// History entries (metrics JSON text) of the steps after `after` (all when None), in step
+    /// order, at most `limit`.
+    fn history(
+        &self,
+        id: i64,
+        after: Option<i64>,
+        limit: i64,
+    ) -> impl Future<Output = Result<Vec<String>, StoreError>> + Send;
+    /// Step index and distance of the steps committed after `after` (all when None), in order.
+    fn steps_since(
+        &self,
+        id: i64,
+        after: Option<i64>,
+    ) -> impl Future<Output = Result<Vec<StepMark>, StoreError>> + Send;
+    /// The profiles of `step`, or of the last committed step when `step` is None.
+    fn step_profiles(
+        &self,
+        id: i64,
+        step: Option<i64>,
+    ) -> impl Future<Output = Result<Option<StepProfiles>, StoreError>> + Send;
+    /// Request cancellation: a queued campaign is cancelled at once, a running one is flagged.
+    fn request_cancel(&self, id: i64) -> impl Future<Output = Result<CancelOutcome, StoreError>> + Send;
+    /// Delete a campaign that is not running, with its steps.
+    fn delete(&self, id: i64) -> impl Future<Output = Result<DeleteOutcome, StoreError>> + Send;
+    /// Claim, for `owner`, the oldest campaign of `runner` that is queued, or running with an
+    /// expired lease and fewer than `max_attempts - 1` lost leases (that claim counts one more
+    /// lost lease), with a lease of `lease_s` seconds. One statement; never two owners.
+    fn claim(
+        &self,
+        runner: &str,
+        owner: &str,
+        lease_s: f64,
+        max_attempts: i64,
+    ) -> impl Future<Output = Result<Option<Claimed>, StoreError>> + Send;
+    /// Extend the lease. None when the lease is no longer `lease`'s, else whether a cancel was
+    /// requested.
+    fn heartbeat(
+        &self,
+        id: i64,
+        lease: &Lease,
+        lease_s: f64,
+    ) -> impl Future<Output = Result<Option<bool>, StoreError>> + Send;
+    /// Commit one step in one transaction (step row, resume state, progress when
+    /// `write_progress`, lease extension); false, writing nothing, when the lease is not ours.
+    fn commit_step(
+        &self,
+        id: i64,
+        lease: &Lease,
+        lease_s: f64,
+        s: &StepRecord,
+        write_progress: bool,
+    ) -> impl Future<Output = Result<bool, StoreError>> + Send;
+    /// End a campaign held by `lease` with a terminal `status` (and `error` for failures).
+    fn finish(
+        &self,
+        id: i64,
+        lease: &Lease,
+        status: Status,
+        error: Option<&str>,
+    ) -> impl Future<Output = Result<bool, StoreError>> + Send;
+    /// Give a campaign back to the queue (graceful stop); the attempt does not count as lost.
+    fn release(&self, id: i64, lease: &Lease) -> impl Future<Output = Result<bool, StoreError>> + Send;
+    /// Running campaigns whose lease expired: a cancel request ends them cancelled, the
+    /// `max_attempts`-th lost lease fails them (naming the attempts), others are re-queued.
+    /// Returns how many were touched.
+    fn recover_expired(&self, max_attempts: i64) -> impl Future<Output = Result<u64, StoreError>> + Send;
+    /// Number of campaigns in each status.
+    fn counts(&self) -> impl Future<Output = Result<Vec<(Status, i64)>, StoreError>> + Send;
+    /// Whether the database answers.
+    fn ping(&self) -> impl Future<Output = bool> + Send;
+    /// Close the pools.
+    fn close(&self) -> impl Future<Output = ()> + Send;
+}
 
-fn campaign_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<Campaign, sqlx::Error> {
-    let spec: String = r.try_get("spec")?;
-    let status: String = r.try_get("status")?;
-    let total: f64 = r.try_get("total_distance_m")?;
-    let done: f64 = r.try_get("distance_done_m")?;
-    Ok(Campaign {
-        id: r.try_get("id")?,
-        runner: r.try_get("runner")?,
-        spec: serde_json::from_str(&spec).unwrap_or(serde_json::Value::Null),
-        status: status
-            .parse()
-            .map_err(|e: String| sqlx::Error::Decode(e.into()))?,
-        total_distance_m: total,
-        distance_done_m: done,
-        progress: if total > 0.0 {
-            (done / total).clamp(0.0, 1.0)
-        } else {
-            0.0
-        },
-        last_step: r.try_get("last_step")?,
-        eta_s: r.try_get("eta_s")?,
-        run_seconds: r.try_get("run_seconds")?,
-        created_at: r.try_get("created_at")?,
-        started_at: r.try_get("started_at")?,
-        finished_at: r.try_get("finished_at")?,
-        error: r.try_get("error")?,
-        attempts: r.try_get("attempts")?,
-        cancel_requested: r.try_get::<i64, _>("cancel_requested")? != 0,
-    })
+/// Counts by status in [`Status::ALL`] order from (status text, count) rows.
+pub(crate) fn counts_from(rows: Vec<(String, i64)>) -> Vec<(Status, i64)> {
+    let mut out: Vec<(Status, i64)> = Status::ALL.iter().map(|s| (*s, 0)).collect();
+    for (s, n) in rows {
+        if let Ok(s) = s.parse::<Status>()
+            && let Some(e) = out.iter_mut().find(|(x, _)| *x == s)
+        {
+            e.1 = n;
+        }
+    }
+    out
+}
+
+/// The store the service holds: SQLite or PostgreSQL.
+#[derive(Debug, Clone)]
+pub enum Store {
+    /// One SQLite file.
+    Sqlite(sqlite::SqliteStore),
+    /// A PostgreSQL server.
+    Postgres(postgres::PgStore),
+}
+
+macro_rules! dispatch {
+    ($self:ident, $s:ident => $e:expr) => {
+        match $self {
+            Store::Sqlite($s) => $e,
+            Store::Postgres($s) => $e,
+        }
+    };
+}
+
+/// Whether `db` names a PostgreSQL server (`postgres://` or `postgresql://`).
+pub fn is_postgres_url(db: &str) -> bool {
+    db.starts_with("postgres://") || db.starts_with("postgresql://")
+}
+
+/// `db` with any password replaced by `***` (for logs).
+pub fn redact(db: &str) -> String {
+    if !is_postgres_url(db) {
+        return db.to_string();
+    }
+    let (scheme, rest) = db.split_once("://").unwrap_or(("", db));
+    match rest.split_once('@') {
+        Some((user, host)) if user.contains(':') => {
+            let name = user.split(':').next().unwrap_or("");
+            format!("{scheme}://{name}:***@{host}")
+        }
+        _ => db.to_string(),
+    }
 }
 
 impl Store {
-    /// Open (creating if missing) the database file at `path`, apply the migrations, and
-    /// build the writer connection and a read pool of `readers` connections.
-    pub async fn open(path: &Path, readers: u32) -> Result<Store, StoreError> {
-        let opts = SqliteConnectOptions::new()
-            .filename(path)
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(SqliteSynchronous::Normal)
-            .foreign_keys(true)
-            .busy_timeout(Duration::from_secs(10));
-        let writer = SqlitePoolOptions::new()
-            .max_connections(1)
-            .min_connections(1)
-            .acquire_timeout(Duration::from_secs(30))
-            .connect_with(opts.clone())
-            .await?;
-        sqlx::migrate!("./migrations").run(&writer).await?;
-        let reader = SqlitePoolOptions::new()
-            .max_connections(readers.max(1))
-            .acquire_timeout(Duration::from_secs(30))
-            .connect_with(opts)
-            .await?;
-        Ok(Store { writer, reader })
+    /// Open `db`: a `postgres://` URL (a pool of `connections`) or an SQLite file path
+    /// (created if missing; `connections` readers besides the one writer); migrations applied.
+    pub async fn open(db: &str, connections: u32) -> Result<Store, StoreError> {
+        if is_postgres_url(db) {
+            Ok(Store::Postgres(postgres::PgStore::open(db, connections).await?))
+        } else {
+            let path = db.strip_prefix("sqlite://").unwrap_or(db);
+            Ok(Store::Sqlite(
+                sqlite::SqliteStore::open(std::path::Path::new(path), connections).await?,
+            ))
+        }
     }
 
-    /// Close both pools (waits for connections to be returned).
-    pub async fn close(&self) {
-        self.reader.close().await;
-        self.writer.close().await;
+    /// Open an SQLite file (see [`sqlite::SqliteStore::open`]).
+    pub async fn open_sqlite(path: &std::path::Path, readers: u32) -> Result<Store, StoreError> {
+        Ok(Store::Sqlite(sqlite::SqliteStore::open(path, readers).await?))
     }
 
-    /// Store a new queued campaign; returns its id.
+    /// The PostgreSQL store, if this is one (for LISTEN).
+    pub fn postgres(&self) -> Option<&postgres::PgStore> {
+        match self {
+            Store::Postgres(p) => Some(p),
+            Store::Sqlite(_) => None,
+        }
+    }
+
+    /// Which backend: `sqlite` or `postgres`.
+    pub fn backend_name(&self) -> &'static str {
+        match self {
+            Store::Sqlite(_) => "sqlite",
+            Store::Postgres(_) => "postgres",
+        }
+    }
+
+    /// See [`Backend::insert_campaign`].
     pub async fn insert_campaign(
         &self,
         runner: &str,
         spec: &serde_json::Value,
         total_distance_m: f64,
     ) -> Result<i64, StoreError> {
-        let r = sqlx::query(
-            "INSERT INTO campaigns (runner, spec, total_distance_m, created_at) VALUES (?, ?, ?, ?) RETURNING id",
-        )
-        .bind(runner.to_string())
-        .bind(spec.to_string())
-        .bind(total_distance_m)
-        .bind(now_s())
-        .fetch_one(&self.writer)
-        .await?;
-        Ok(r.try_get("id")?)
+        dispatch!(self, s => s.insert_campaign(runner, spec, total_distance_m).await)
     }
-
-    /// One campaign.
+    /// See [`Backend::get`].
     pub async fn get(&self, id: i64) -> Result<Option<Campaign>, StoreError> {
-        let sql = sqlx::AssertSqlSafe(format!("SELECT {CAMPAIGN_COLUMNS} FROM campaigns WHERE id = ?"));
-        let r = sqlx::query(sql).bind(id).fetch_optional(&self.reader).await?;
-        Ok(r.as_ref().map(campaign_from_row).transpose()?)
+        dispatch!(self, s => s.get(id).await)
     }
-
-    /// A page of campaigns, newest first, optionally of one status; also the total count.
+    /// See [`Backend::list`].
     pub async fn list(
         &self,
         status: Option<Status>,
         limit: i64,
         offset: i64,
     ) -> Result<(Vec<Campaign>, i64), StoreError> {
-        let st = status.map(|s| s.as_str().to_string());
-        let sql = sqlx::AssertSqlSafe(format!(
-            "SELECT {CAMPAIGN_COLUMNS} FROM campaigns WHERE (?1 IS NULL OR status = ?1) \
-             ORDER BY id DESC LIMIT ?2 OFFSET ?3"
-        ));
-        let rows = sqlx::query(sql)
-            .bind(st.clone())
-            .bind(limit)
-            .bind(offset)
-            .fetch_all(&self.reader)
-            .await?;
-        let total: i64 = sqlx::query("SELECT count(*) AS n FROM campaigns WHERE (?1 IS NULL OR status = ?1)")
-            .bind(st)
-            .fetch_one(&self.reader)
-            .await?
-            .try_get("n")?;
-        let list = rows
-            .iter()
-            .map(campaign_from_row)
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok((list, total))
+        dispatch!(self, s => s.list(status, limit, offset).await)
     }
-
-    /// Whether campaign `id` exists.
+    /// See [`Backend::exists`].
     pub async fn exists(&self, id: i64) -> Result<bool, StoreError> {
-        let r = sqlx::query("SELECT 1 AS one FROM campaigns WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.reader)
-            .await?;
-        Ok(r.is_some())
+        dispatch!(self, s => s.exists(id).await)
     }
-
-    /// The history entries (metrics JSON text) of every committed step, in step order.
-    pub async fn history(&self, id: i64) -> Result<Vec<String>, StoreError> {
-        let rows = sqlx::query("SELECT metrics FROM steps WHERE campaign_id = ? ORDER BY step")
-            .bind(id)
-            .fetch_all(&self.reader)
-            .await?;
-        Ok(rows
-            .iter()
-            .map(|r| r.try_get("metrics"))
-            .collect::<Result<_, _>>()?)
+    /// Every history entry, in step order (see [`Backend::history`] for pages).
+    pub async fn history_all(&self, id: i64) -> Result<Vec<String>, StoreError> {
+        dispatch!(self, s => s.history(id, None, i64::MAX).await)
     }
-
-    /// The profiles of `step`, or of the last committed step when `step` is None.
+    /// See [`Backend::history`].
+    pub async fn history(&self, id: i64, after: Option<i64>, limit: i64) -> Result<Vec<String>, StoreError> {
+        dispatch!(self, s => s.history(id, after, limit).await)
+    }
+    /// See [`Backend::steps_since`].
+    pub async fn steps_since(&self, id: i64, after: Option<i64>) -> Result<Vec<StepMark>, StoreError> {
+        dispatch!(self, s => s.steps_since(id, after).await)
+    }
+    /// See [`Backend::step_profiles`].
     pub async fn step_profiles(
         &self,
         id: i64,
         step: Option<i64>,
     ) -> Result<Option<StepProfiles>, StoreError> {
-        let r = sqlx::query(
-            "SELECT step, distance_m, profiles, wear_distribution FROM steps \
-             WHERE campaign_id = ?1 AND (?2 IS NULL OR step = ?2) ORDER BY step DESC LIMIT 1",
-        )
-        .bind(id)
-        .bind(step)
-        .fetch_optional(&self.reader)
-        .await?;
-        r.map(|r| {
-            Ok(StepProfiles {
-                step: r.try_get("step")?,
-                distance_m: r.try_get("distance_m")?,
-                profiles: r.try_get("profiles")?,
-                wear_distribution: r.try_get("wear_distribution")?,
-            })
-        })
-        .transpose()
-        .map_err(StoreError::Sql)
+        dispatch!(self, s => s.step_profiles(id, step).await)
     }
-
-    /// Request cancellation: a queued campaign is cancelled at once, a running one is flagged.
+    /// See [`Backend::request_cancel`].
     pub async fn request_cancel(&self, id: i64) -> Result<CancelOutcome, StoreError> {
-        let now = now_s();
-        let r = sqlx::query(
-            "UPDATE campaigns SET status = 'cancelled', cancel_requested = 1, finished_at = ?2 \
-             WHERE id = ?1 AND status = 'queued' RETURNING id",
-        )
-        .bind(id)
-        .bind(now)
-        .fetch_optional(&self.writer)
-        .await?;
-        if r.is_some() {
-            return Ok(CancelOutcome::Cancelled);
-        }
-        let r = sqlx::query(
-            "UPDATE campaigns SET cancel_requested = 1 WHERE id = ?1 AND status = 'running' RETURNING id",
-        )
-        .bind(id)
-        .fetch_optional(&self.writer)
-        .await?;
-        if r.is_some() {
-            return Ok(CancelOutcome::Requested);
-        }
-        let r = sqlx::query("SELECT status FROM campaigns WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.writer)
-            .await?;
-        match r {
-            None => Ok(CancelOutcome::NotFound),
-            Some(r) => {
-                let s: String = r.try_get("status")?;
-                Ok(CancelOutcome::AlreadyEnded(
-                    s.parse().map_err(|e: String| sqlx::Error::Decode(e.into()))?,
-                ))
-            }
-        }
+        dispatch!(self, s => s.request_cancel(id).await)
     }
-
-    /// Delete a campaign that is not running, with its steps.
+    /// See [`Backend::delete`].
     pub async fn delete(&self, id: i64) -> Result<DeleteOutcome, StoreError> {
-        let mut tx = self.writer.begin().await?;
-        let r = sqlx::query("SELECT status FROM campaigns WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&mut *tx)
-            .await?;
-        let Some(r) = r else {
-            return Ok(DeleteOutcome::NotFound);
-        };
-        let s: String = r.try_get("status")?;
-        if s == "running" {
-            return Ok(DeleteOutcome::Running);
-        }
-        sqlx::query("DELETE FROM steps WHERE campaign_id = ?")
-            .bind(id)
-            .execute(&mut *tx)
-            .await?;
-        sqlx::query("DELETE FROM campaigns WHERE id = ?")
-            .bind(id)
-            .execute(&mut *tx)
-            .await?;
-        tx.commit().await?;
-        Ok(DeleteOutcome::Deleted)
+        dispatch!(self, s => s.delete(id).await)
     }
-
-    /// Claim the oldest queued campaign for `owner` with a lease of `lease_s` seconds (atomic:
-    /// a single UPDATE … RETURNING on the one writer connection).
-    pub async fn claim(&self, owner: &str, lease_s: f64) -> Result<Option<Claimed>, StoreError> {
-        let now = now_s();
-        let r = sqlx::query(
-            "UPDATE campaigns SET status = 'running', lease_owner = ?1, lease_expires_at = ?2, \
-                 attempts = attempts + 1, started_at = coalesce(started_at, ?3) \
-             WHERE id = (SELECT id FROM campaigns WHERE status = 'queued' ORDER BY id LIMIT 1) \
-             RETURNING id, spec, total_distance_m, checkpoint, last_step, run_seconds",
-        )
-        .bind(owner.to_string())
-        .bind(now + lease_s)
-        .bind(now)
-        .fetch_optional(&self.writer)
-        .await?;
-        r.map(|r| {
-            Ok(Claimed {
-                id: r.try_get("id")?,
-                spec: r.try_get("spec")?,
-                total_distance_m: r.try_get("total_distance_m")?,
-                checkpoint: r.try_get("checkpoint")?,
-                last_step: r.try_get("last_step")?,
-                run_seconds: r.try_get("run_seconds")?,
-            })
-        })
-        .transpose()
-        .map_err(StoreError::Sql)
+    /// See [`Backend::claim`].
+    pub async fn claim(
+        &self,
+        runner: &str,
+        owner: &str,
+        lease_s: f64,
+        max_attempts: i64,
+    ) -> Result<Option<Claimed>, StoreError> {
+        dispatch!(self, s => s.claim(runner, owner, lease_s, max_attempts).await)
     }
-
-    /// Extend the lease. Returns None when the lease is no longer ours, else whether a cancel
-    /// was requested.
-    pub async fn heartbeat(&self, id: i64, owner: &str, lease_s: f64) -> Result<Option<bool>, StoreError> {
-        let r = sqlx::query(
-            "UPDATE campaigns SET lease_expires_at = ?3 \
-             WHERE id = ?1 AND lease_owner = ?2 AND status = 'running' RETURNING cancel_requested",
-        )
-        .bind(id)
-        .bind(owner.to_string())
-        .bind(now_s() + lease_s)
-        .fetch_optional(&self.writer)
-        .await?;
-        Ok(match r {
-            None => None,
-            Some(r) => Some(r.try_get::<i64, _>("cancel_requested")? != 0),
-        })
+    /// See [`Backend::heartbeat`].
+    pub async fn heartbeat(&self, id: i64, lease: &Lease, lease_s: f64) -> Result<Option<bool>, StoreError> {
+        dispatch!(self, s => s.heartbeat(id, lease, lease_s).await)
     }
-
-    /// Commit one step in one transaction: the step row and the campaign's resume state
-    /// (last step, distance, checkpoint, computing time), plus the progress columns when
-    /// `write_progress`. Also extends the lease. Returns false (and writes nothing) when the
-    /// lease is no longer ours.
+    /// See [`Backend::commit_step`].
     pub async fn commit_step(
         &self,
         id: i64,
-        owner: &str,
+        lease: &Lease,
         lease_s: f64,
-        s: &StepRecord,
+        rec: &StepRecord,
         write_progress: bool,
     ) -> Result<bool, StoreError> {
-        let now = now_s();
-        let mut tx = self.writer.begin().await?;
-        let r = sqlx::query(
-            "UPDATE campaigns SET last_step = ?3, distance_done_m = ?4, checkpoint = ?5, \
-                 run_seconds = run_seconds + ?6, lease_expires_at = ?7, \
-                 progress = CASE WHEN ?8 THEN min(1.0, ?4 / total_distance_m) ELSE progress END, \
-                 eta_s = CASE WHEN ?8 AND ?4 > 0 THEN (run_seconds + ?6) * (total_distance_m - ?4) / ?4 \
-                              ELSE eta_s END, \
-                 progress_at = CASE WHEN ?8 THEN ?9 ELSE progress_at END \
-             WHERE id = ?1 AND lease_owner = ?2 AND status = 'running'",
-        )
-        .bind(id)
-        .bind(owner.to_string())
-        .bind(s.step as i64)
-        .bind(s.distance_m)
-        .bind(s.checkpoint.clone())
-        .bind(s.step_seconds)
-        .bind(now + lease_s)
-        .bind(write_progress)
-        .bind(now)
-        .execute(&mut *tx)
-        .await?;
-        if r.rows_affected() != 1 {
-            tx.rollback().await?;
-            return Ok(false);
-        }
-        sqlx::query(
-            "INSERT INTO steps (campaign_id, step, distance_m, metrics, profiles, wear_distribution, \
-                 step_seconds, committed_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-        )
-        .bind(id)
-        .bind(s.step as i64)
-        .bind(s.distance_m)
-        .bind(s.metrics.clone())
-        .bind(s.profiles.clone())
-        .bind(s.wear_distribution.clone())
-        .bind(s.step_seconds)
-        .bind(now)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(true)
+        dispatch!(self, s => s.commit_step(id, lease, lease_s, rec, write_progress).await)
     }
-
-    /// End a campaign held by `owner` with a terminal `status` (and `error` for failures).
+    /// See [`Backend::finish`].
     pub async fn finish(
         &self,
         id: i64,
-        owner: &str,
+        lease: &Lease,
         status: Status,
         error: Option<&str>,
     ) -> Result<bool, StoreError> {
-        let r = sqlx::query(
-            "UPDATE campaigns SET status = ?3, error = ?4, finished_at = ?5, lease_owner = NULL, \
-                 lease_expires_at = NULL, eta_s = CASE WHEN ?3 = 'succeeded' THEN 0 ELSE eta_s END, \
-                 progress = min(1.0, distance_done_m / total_distance_m), progress_at = ?5 \
-             WHERE id = ?1 AND lease_owner = ?2 AND status = 'running'",
-        )
-        .bind(id)
-        .bind(owner.to_string())
-        .bind(status.as_str())
-        .bind(error.map(str::to_string))
-        .bind(now_s())
-        .execute(&self.writer)
-        .await?;
-        Ok(r.rows_affected() == 1)
+        dispatch!(self, s => s.finish(id, lease, status, error).await)
     }
-
-    /// Give a campaign back to the queue (graceful shutdown); it resumes from its last step.
-    pub async fn release(&self, id: i64, owner: &str) -> Result<bool, StoreError> {
-        let r = sqlx::query(
-            "UPDATE campaigns SET status = 'queued', lease_owner = NULL, lease_expires_at = NULL \
-             WHERE id = ?1 AND lease_owner = ?2 AND status = 'running'",
-        )
-        .bind(id)
-        .bind(owner.to_string())
-        .execute(&self.writer)
-        .await?;
-        Ok(r.rows_affected() == 1)
+    /// See [`Backend::release`].
+    pub async fn release(&self, id: i64, lease: &Lease) -> Result<bool, StoreError> {
+        dispatch!(self, s => s.release(id, lease).await)
     }
-
-    /// Return running campaigns whose lease has expired to the queue (a cancel request ends
-    /// them as cancelled instead; one claimed `max_attempts` times fails). Returns the
-    /// number of campaigns touched.
+    /// See [`Backend::recover_expired`].
     pub async fn recover_expired(&self, max_attempts: i64) -> Result<u64, StoreError> {
-        let now = now_s();
-        let mut tx = self.writer.begin().await?;
-        let a = sqlx::query(
-            "UPDATE campaigns SET status = 'cancelled', finished_at = ?1, lease_owner = NULL, \
-                 lease_expires_at = NULL \
-             WHERE status = 'running' AND lease_expires_at < ?1 AND cancel_requested = 1",
-        )
-        .bind(now)
-        .execute(&mut *tx)
-        .await?;
-        let b = sqlx::query(
-            "UPDATE campaigns SET status = 'failed', finished_at = ?1, lease_owner = NULL, \
-                 lease_expires_at = NULL, error = 'the worker running it stopped ' || attempts || \
-                 ' times without finishing (lease expired)' \
-             WHERE status = 'running' AND lease_expires_at < ?1 AND attempts >= ?2",
-        )
-        .bind(now)
-        .bind(max_attempts)
-        .execute(&mut *tx)
-        .await?;
-        let c = sqlx::query(
-            "UPDATE campaigns SET status = 'queued', lease_owner = NULL, lease_expires_at = NULL \
-             WHERE status = 'running' AND lease_expires_at < ?1",
-        )
-        .bind(now)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(a.rows_affected() + b.rows_affected() + c.rows_affected())
+        dispatch!(self, s => s.recover_expired(max_attempts).await)
     }
-
-    /// Number of campaigns in each status.
+    /// See [`Backend::counts`].
     pub async fn counts(&self) -> Result<Vec<(Status, i64)>, StoreError> {
-        let rows = sqlx::query("SELECT status, count(*) AS n FROM campaigns GROUP BY status")
-            .fetch_all(&self.reader)
-            .await?;
-        let mut out: Vec<(Status, i64)> = Status::ALL.iter().map(|s| (*s, 0)).collect();
-        for r in rows {
-            let s: String = r.try_get("status")?;
-            let n: i64 = r.try_get("n")?;
-            if let Ok(s) = s.parse::<Status>()
-                && let Some(e) = out.iter_mut().find(|(x, _)| *x == s)
-            {
-                e.1 = n;
-            }
-        }
-        Ok(out)
+        dispatch!(self, s => s.counts().await)
     }
-
-    /// Whether the database answers.
+    /// See [`Backend::ping`].
     pub async fn ping(&self) -> bool {
-        sqlx::query("SELECT 1").fetch_one(&self.reader).await.is_ok()
+        dispatch!(self, s => s.ping().await)
+    }
+    /// See [`Backend::close`].
+    pub async fn close(&self) {
+        dispatch!(self, s => s.close().await)
     }
 }

@@ -10,8 +10,19 @@
 //! committed checkpoint back, so it ends bit-identical to an uninterrupted run when the runner
 //! is deterministic.
 //!
+//! Claims are fenced per claim: each gets a fresh owner name (process, slot, claim number) and
+//! the attempt number, and every heartbeat, commit, finish and release names both
+//! ([`crate::store::Lease`]). A slot claims only campaigns of its own runner.
+//!
+//! Cancellation: the API sets the flag in the database (and, on PostgreSQL, NOTIFYs); the
+//! worker sees it at once in its own process, through the notification, or at the latest at the
+//! next heartbeat, and ends the campaign `cancelled` at once, even in the middle of a step (the
+//! step being computed is dropped).
+//!
 //! Shutdown ([`Worker::shutdown`]): stop claiming, let each running campaign finish its current
-//! step, commit it, and give the campaign back to the queue (`queued`, lease cleared).
+//! step within `stop_grace`, commit it, and give the campaign back to the queue (`queued`, lease
+//! cleared, the attempt not counted as lost); past `stop_grace` it is given back at its last
+//! committed step.
 
 pub mod demo;
 pub mod physics;
@@ -29,7 +40,7 @@ use tokio::task::JoinHandle;
 
 pub use runner::{CampaignRunner, Checkpoint, Control, RunEnd, RunError, StepOutput, ValidSpec};
 
-use crate::store::{Claimed, Status, StepRecord, Store};
+use crate::store::{Claimed, Lease, Status, StepRecord, Store};
 
 /// Worker settings.
 #[derive(Debug, Clone)]
@@ -42,10 +53,16 @@ pub struct WorkerConfig {
     pub lease: Duration,
     /// How often an idle worker looks for queued campaigns (submissions also wake it at once).
     pub poll: Duration,
-    /// A campaign claimed this many times without finishing is failed instead of re-queued.
+    /// A campaign whose worker died (lease expired) this many times is failed instead of
+    /// re-queued; graceful stops do not count.
     pub max_attempts: i64,
     /// Minimum interval between progress (ETA) writes of one campaign.
     pub progress_interval: Duration,
+    /// On shutdown, how long a running step may take to finish before the campaign is given
+    /// back at its last committed step.
+    pub stop_grace: Duration,
+    /// Whether this process claims and runs campaigns (`--role all|worker`).
+    pub claims: bool,
 }
 
 impl Default for WorkerConfig {
@@ -54,8 +71,10 @@ impl Default for WorkerConfig {
             workers: 1,
             lease: Duration::from_secs(30),
             poll: Duration::from_millis(500),
-            max_attempts: 5,
+            max_attempts: 3,
             progress_interval: Duration::from_secs(1),
+            stop_grace: Duration::from_secs(10),
+            claims: true,
         }
     }
 }
@@ -105,22 +124,36 @@ impl StepStats {
     }
 }
 
+/// A running campaign's cancel flag (read by the runner between steps) and a wake-up for its
+/// worker task (which then ends the campaign at once).
+#[derive(Debug, Default)]
+pub struct CancelSignal {
+    /// Set once a cancel was requested.
+    pub flag: AtomicBool,
+    /// Notified when the flag is set.
+    pub notify: Notify,
+}
+
 /// What the HTTP handlers and the workers share.
 pub struct Shared {
     /// The database.
     pub store: Store,
     /// The campaign implementation.
     pub runner: Arc<dyn CampaignRunner>,
-    /// Progress and end events.
-    pub events: broadcast::Sender<CampaignEvent>,
-    /// Cancel flags of the campaigns running in this process.
-    pub cancels: Mutex<HashMap<i64, Arc<AtomicBool>>>,
+    /// Ids of campaigns that changed (a step, an end, a cancel), from this process's workers
+    /// and, on PostgreSQL, from NOTIFY: a wake-up for SSE streams, which read the database.
+    pub events: broadcast::Sender<i64>,
+    /// Cancel signals of the campaigns running in this process.
+    pub cancels: Mutex<HashMap<i64, Arc<CancelSignal>>>,
     /// Wakes idle workers (a campaign was submitted or recovered).
     pub wake: Notify,
     /// Step-time statistics.
     pub stats: StepStats,
-    /// Lease owner name of this process (`pid-<pid>-<start time>`).
+    /// Name of this process (`<host>-pid<pid>-<start time>`); each claim's lease owner is this
+    /// name, the slot and a claim number.
     pub owner: String,
+    /// Claims made by this process (numbers each claim's lease owner).
+    pub claim_seq: AtomicU64,
     /// Settings.
     pub config: WorkerConfig,
     /// Recently rendered profile downloads (committed steps never change).
@@ -174,8 +207,13 @@ impl DownloadCache {
 impl Shared {
     /// Shared state over `store` and `runner`.
     pub fn new(store: Store, runner: Arc<dyn CampaignRunner>, config: WorkerConfig) -> Arc<Self> {
+        let host = std::fs::read_to_string("/etc/hostname")
+            .ok()
+            .map(|h| h.trim().to_string())
+            .filter(|h| !h.is_empty())
+            .unwrap_or_else(|| "host".into());
         let owner = format!(
-            "pid-{}-{}",
+            "{host}-pid{}-{}",
             std::process::id(),
             std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
@@ -190,6 +228,7 @@ impl Shared {
             wake: Notify::new(),
             stats: StepStats::default(),
             owner,
+            claim_seq: AtomicU64::new(0),
             config,
             downloads: DownloadCache::default(),
         })
@@ -199,22 +238,58 @@ impl Shared {
     /// store; heartbeats pick it up in any process).
     pub fn signal_cancel(&self, id: i64) {
         if let Some(f) = self.cancels.lock().unwrap_or_else(|e| e.into_inner()).get(&id) {
-            f.store(true, Ordering::SeqCst);
+            f.flag.store(true, Ordering::SeqCst);
+            f.notify.notify_one();
         }
     }
 
-    async fn broadcast_state(&self, id: i64) {
-        if let Ok(Some(c)) = self.store.get(id).await {
-            let _ = self.events.send(CampaignEvent {
-                id,
-                status: c.status,
-                step: c.last_step.map(|s| s as u32),
-                distance_m: c.distance_done_m,
-                progress: c.progress,
-                error: c.error,
-            });
-        }
+    /// Tell this process's SSE streams that campaign `id` changed.
+    pub fn changed(&self, id: i64) {
+        let _ = self.events.send(id);
     }
+}
+
+/// On PostgreSQL, LISTEN for submissions (wake idle slots), campaign changes (wake SSE streams)
+/// and cancel requests (signal the running campaign) until `stop`; polling stays the fallback, so
+/// a lost connection or a missed notification only delays. Nothing to do on SQLite.
+pub fn start_listener(shared: Arc<Shared>, mut stop: watch::Receiver<bool>) -> Option<JoinHandle<()>> {
+    use crate::store::postgres::{CANCEL_CHANNEL, EVENTS_CHANNEL, QUEUE_CHANNEL};
+    let pg = shared.store.postgres()?.clone();
+    Some(tokio::spawn(async move {
+        loop {
+            let mut listener = match pg.listener().await {
+                Ok(l) => l,
+                Err(e) => {
+                    tracing::warn!("LISTEN failed ({e}); polling only, retrying in 5 s");
+                    tokio::select! {
+                        _ = tokio::time::sleep(Duration::from_secs(5)) => continue,
+                        _ = stopped(&mut stop) => return,
+                    }
+                }
+            };
+            loop {
+                tokio::select! {
+                    n = listener.recv() => match n {
+                        Ok(n) => {
+                            let id = n.payload().parse::<i64>().ok();
+                            match n.channel() {
+                                QUEUE_CHANNEL => shared.wake.notify_waiters(),
+                                EVENTS_CHANNEL => if let Some(id) = id { shared.changed(id) },
+                                CANCEL_CHANNEL => if let Some(id) = id { shared.signal_cancel(id) },
+                                _ => {}
+                            }
+                        }
+                        Err(e) => {
+                            tracing::warn!("LISTEN connection: {e}; reconnecting");
+                            tokio::time::sleep(Duration::from_millis(500)).await;
+                            break;
+                        }
+                    },
+                    _ = stopped(&mut stop) => return,
+                }
+            }
+        }
+    }))
 }
 
 /// The running worker pool.
@@ -245,11 +320,12 @@ impl Worker {
         );
         let mut tasks = Vec::new();
         tasks.push(tokio::spawn(recovery_loop(shared.clone(), stop.clone())));
-        for _ in 0..n {
+        for slot in 0..n {
             tasks.push(tokio::spawn(slot_loop(
                 shared.clone(),
                 pool.clone(),
                 stop.clone(),
+                slot,
             )));
         }
         Ok(Worker { tasks })
@@ -282,21 +358,41 @@ async fn recovery_loop(shared: Arc<Shared>, mut stop: watch::Receiver<bool>) {
     }
 }
 
-async fn slot_loop(shared: Arc<Shared>, pool: Arc<rayon::ThreadPool>, mut stop: watch::Receiver<bool>) {
+async fn slot_loop(
+    shared: Arc<Shared>,
+    pool: Arc<rayon::ThreadPool>,
+    mut stop: watch::Receiver<bool>,
+    slot: usize,
+) {
     loop {
         if *stop.borrow() {
             return;
         }
+        let seq = shared.claim_seq.fetch_add(1, Ordering::Relaxed);
+        let owner = format!("{}-s{slot}-c{seq}", shared.owner);
         let claimed = shared
             .store
-            .claim(&shared.owner, shared.config.lease.as_secs_f64())
+            .claim(
+                shared.runner.name(),
+                &owner,
+                shared.config.lease.as_secs_f64(),
+                shared.config.max_attempts,
+            )
             .await;
         match claimed {
             Ok(Some(c)) => {
                 let id = c.id;
-                tracing::info!("campaign {id} claimed (resume after step {:?})", c.last_step);
-                run_one(&shared, &pool, c, stop.clone()).await;
-                shared.broadcast_state(id).await;
+                tracing::info!(
+                    "campaign {id} claimed (resume after step {:?}, attempt {})",
+                    c.last_step,
+                    c.attempts
+                );
+                let lease = Lease {
+                    owner,
+                    attempt: c.attempts,
+                };
+                run_one(&shared, &pool, c, lease, stop.clone()).await;
+                shared.changed(id);
             }
             Ok(None) => {
                 tokio::select! {
@@ -354,15 +450,16 @@ async fn run_one(
     shared: &Arc<Shared>,
     pool: &rayon::ThreadPool,
     c: Claimed,
+    lease: Lease,
     mut stop: watch::Receiver<bool>,
 ) {
     let id = c.id;
-    let owner: &str = &shared.owner;
     let lease_s = shared.config.lease.as_secs_f64();
     let store = &shared.store;
+    let lease_ref = &lease;
     let fail = |msg: String| async move {
         tracing::error!("campaign {id} failed: {msg}");
-        if let Err(e) = store.finish(id, owner, Status::Failed, Some(&msg)).await {
+        if let Err(e) = store.finish(id, lease_ref, Status::Failed, Some(&msg)).await {
             tracing::error!("campaign {id}: recording the failure: {e}");
         }
     };
@@ -378,7 +475,7 @@ async fn run_one(
         Some(Ok(v)) => Some(Checkpoint(v)),
         Some(Err(e)) => return fail(format!("stored checkpoint is not JSON: {e}")).await,
     };
-    let cancel = Arc::new(AtomicBool::new(false));
+    let cancel = Arc::new(CancelSignal::default());
     let stop_flag = Arc::new(AtomicBool::new(false));
     shared
         .cancels
@@ -406,7 +503,7 @@ async fn run_one(
                 }
             };
             let r = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                runner.run(&spec, resume.as_ref(), &mut sink, &cancel)
+                runner.run(&spec, resume.as_ref(), &mut sink, &cancel.flag)
             }))
             .map_err(panic_message);
             let _ = tx.blocking_send(Msg::End(r));
@@ -414,9 +511,17 @@ async fn run_one(
     }
     let mut heartbeat = tokio::time::interval(shared.config.lease / 3);
     heartbeat.tick().await;
+    let grace = tokio::time::sleep(Duration::from_secs(86_400 * 365));
+    tokio::pin!(grace);
     let mut lost = false;
     let mut stopping = false;
     let mut last_progress: Option<Instant> = None;
+    // Why the loop ended before the runner did: cancelled, or the stop grace ran out.
+    enum Early {
+        Cancel,
+        Grace,
+    }
+    let mut early = None;
     let end = loop {
         tokio::select! {
             msg = rx.recv() => match msg {
@@ -436,24 +541,17 @@ async fn run_one(
                     let last_step = out.distance_m >= c.total_distance_m;
                     let write_progress = last_step
                         || last_progress.is_none_or(|t| t.elapsed() >= shared.config.progress_interval);
-                    match store.commit_step(id, &shared.owner, lease_s, &rec, write_progress).await {
+                    match store.commit_step(id, &lease, lease_s, &rec, write_progress).await {
                         Ok(true) => {
                             // Step 0 (distance 0) gives no ETA yet: the next step writes one.
                             if write_progress && out.distance_m > 0.0 {
                                 last_progress = Some(Instant::now());
                             }
                             shared.stats.record(secs);
-                            let _ = shared.events.send(CampaignEvent {
-                                id,
-                                status: Status::Running,
-                                step: Some(out.step),
-                                distance_m: out.distance_m,
-                                progress: (out.distance_m / c.total_distance_m).clamp(0.0, 1.0),
-                                error: None,
-                            });
+                            shared.changed(id);
                         }
                         Ok(false) => {
-                            tracing::warn!("campaign {id}: lease lost, stopping");
+                            tracing::warn!("campaign {id}: lease lost (attempt {}), stopping", lease.attempt);
                             lost = true;
                             stop_flag.store(true, Ordering::SeqCst);
                         }
@@ -470,20 +568,40 @@ async fn run_one(
                 None => break None,
             },
             _ = heartbeat.tick() => {
-                match store.heartbeat(id, &shared.owner, lease_s).await {
+                match store.heartbeat(id, &lease, lease_s).await {
                     Ok(None) => {
-                        tracing::warn!("campaign {id}: lease lost, stopping");
+                        tracing::warn!("campaign {id}: lease lost (attempt {}), stopping", lease.attempt);
                         lost = true;
                         stop_flag.store(true, Ordering::SeqCst);
                     }
-                    Ok(Some(true)) => cancel.store(true, Ordering::SeqCst),
+                    Ok(Some(true)) => {
+                        cancel.flag.store(true, Ordering::SeqCst);
+                        if !lost {
+                            early = Some(Early::Cancel);
+                            break None;
+                        }
+                    }
                     Ok(Some(false)) => {}
                     Err(e) => tracing::error!("campaign {id}: heartbeat: {e}"),
+                }
+                if lost {
+                    break None;
+                }
+            }
+            _ = cancel.notify.notified() => {
+                if !lost {
+                    early = Some(Early::Cancel);
+                    break None;
                 }
             }
             _ = stopped(&mut stop), if !stopping => {
                 stopping = true;
                 stop_flag.store(true, Ordering::SeqCst);
+                grace.as_mut().reset(tokio::time::Instant::now() + shared.config.stop_grace);
+            }
+            _ = &mut grace, if stopping => {
+                early = Some(Early::Grace);
+                break None;
             }
         }
     };
@@ -495,37 +613,51 @@ async fn run_one(
     if lost {
         return;
     }
-    let stopped = matches!(end, Some(Ok(Ok(RunEnd::Stopped))));
-    let result = match end {
-        Some(Ok(Ok(RunEnd::Completed))) => store.finish(id, owner, Status::Succeeded, None).await,
-        Some(Ok(Ok(RunEnd::Cancelled))) => store.finish(id, owner, Status::Cancelled, None).await,
-        Some(Ok(Ok(RunEnd::Stopped))) => {
-            tracing::info!("campaign {id} checkpointed and returned to the queue");
-            store.release(id, owner).await
+    // Ending early leaves the runner to finish its step on the rayon pool; its output is dropped
+    // (the channel is closed) and its sink answers Stop.
+    cancel.flag.store(true, Ordering::SeqCst);
+    stop_flag.store(true, Ordering::SeqCst);
+    let stopped = matches!(end, Some(Ok(Ok(RunEnd::Stopped)))) || matches!(early, Some(Early::Grace));
+    let result = match (early, end) {
+        (Some(Early::Cancel), _) => {
+            tracing::info!("campaign {id} cancelled");
+            store.finish(id, &lease, Status::Cancelled, None).await
         }
-        Some(Ok(Err(e))) => {
+        (Some(Early::Grace), _) => {
+            tracing::info!(
+                "campaign {id} returned to the queue at its last committed step (stop grace over)"
+            );
+            store.release(id, &lease).await
+        }
+        (None, Some(Ok(Ok(RunEnd::Completed)))) => store.finish(id, &lease, Status::Succeeded, None).await,
+        (None, Some(Ok(Ok(RunEnd::Cancelled)))) => store.finish(id, &lease, Status::Cancelled, None).await,
+        (None, Some(Ok(Ok(RunEnd::Stopped)))) => {
+            tracing::info!("campaign {id} checkpointed and returned to the queue");
+            store.release(id, &lease).await
+        }
+        (None, Some(Ok(Err(e)))) => {
             let msg = if e.partial {
                 format!("{} (steps computed before the failure are kept)", e.message)
             } else {
                 e.message
             };
-            store.finish(id, owner, Status::Failed, Some(&msg)).await
+            store.finish(id, &lease, Status::Failed, Some(&msg)).await
         }
-        Some(Err(p)) => {
+        (None, Some(Err(p))) => {
             store
                 .finish(
                     id,
-                    owner,
+                    &lease,
                     Status::Failed,
                     Some(&format!("the campaign runner panicked: {p}")),
                 )
                 .await
         }
-        None => {
+        (None, None) => {
             store
                 .finish(
                     id,
-                    owner,
+                    &lease,
                     Status::Failed,
                     Some("the campaign runner ended without a result"),
                 )

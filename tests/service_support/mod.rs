@@ -93,6 +93,20 @@ impl Server {
         format!("{}{path}", self.base)
     }
 
+    /// The process id.
+    pub fn pid(&self) -> u32 {
+        self.child.as_ref().expect("server stopped").id()
+    }
+
+    /// Send `sig` (e.g. `STOP`, `CONT`) to the process.
+    pub fn signal(&self, sig: &str) {
+        let ok = Command::new("kill")
+            .args([&format!("-{sig}"), &self.pid().to_string()])
+            .status()
+            .unwrap();
+        assert!(ok.success());
+    }
+
     /// SIGKILL the process (no chance to clean up) and reap it.
     pub fn kill(&mut self) {
         if let Some(mut c) = self.child.take() {
@@ -240,4 +254,46 @@ pub fn without_id(body: &str) -> &str {
     assert!(body.starts_with("{\"id\":"), "{body:.80}");
     let comma = body.find(',').unwrap();
     &body[comma + 1..]
+}
+
+/// A fresh, empty PostgreSQL database for one test on the server of
+/// `RAILWEAR_TEST_POSTGRES_URL` (dropped and created again), as a URL. Without that variable:
+/// prints `SKIPPED` and returns None, or panics when `RAILWEAR_REQUIRE_POSTGRES=1` (CI).
+pub async fn postgres_db(test: &str) -> Option<String> {
+    use sqlx::Connection;
+    let Some(base) = std::env::var("RAILWEAR_TEST_POSTGRES_URL")
+        .ok()
+        .filter(|u| !u.is_empty())
+    else {
+        if std::env::var("RAILWEAR_REQUIRE_POSTGRES").as_deref() == Ok("1") {
+            panic!("RAILWEAR_REQUIRE_POSTGRES=1 but RAILWEAR_TEST_POSTGRES_URL is not set");
+        }
+        eprintln!("SKIPPED {test}: RAILWEAR_TEST_POSTGRES_URL is not set (no PostgreSQL server)");
+        return None;
+    };
+    let name = format!("rw_{}_{}", test.replace('-', "_"), std::process::id());
+    let mut c = sqlx::PgConnection::connect(&base)
+        .await
+        .unwrap_or_else(|e| panic!("cannot connect to RAILWEAR_TEST_POSTGRES_URL: {e}"));
+    sqlx::query(sqlx::AssertSqlSafe(format!(
+        "DROP DATABASE IF EXISTS {name} WITH (FORCE)"
+    )))
+    .execute(&mut c)
+    .await
+    .unwrap();
+    sqlx::query(sqlx::AssertSqlSafe(format!("CREATE DATABASE {name}")))
+        .execute(&mut c)
+        .await
+        .unwrap();
+    let _ = c.close().await;
+    let (head, query) = match base.split_once('?') {
+        Some((h, q)) => (h.to_string(), format!("?{q}")),
+        None => (base.clone(), String::new()),
+    };
+    let scheme_end = head.find("://").map_or(0, |i| i + 3);
+    let root = match head[scheme_end..].find('/') {
+        Some(i) => head[..scheme_end + i].to_string(),
+        None => head,
+    };
+    Some(format!("{root}/{name}{query}"))
 }

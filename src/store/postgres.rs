@@ -1,0 +1,467 @@
+//! The PostgreSQL backend: many API and worker processes, on many machines, share one server.
+//!
+//! - Claims are one statement: a CTE selects the oldest claimable campaign of the runner
+//!   (`queued`, or `running` with an expired lease) `FOR UPDATE SKIP LOCKED`, and an
+//!   `UPDATE … RETURNING` takes it, so concurrent workers never block on, or share, a row.
+//! - Lease times are on the server's clock (`clock_timestamp()`), so workers' clocks may differ.
+//! - Every write of a claim is fenced by `lease_owner` and `attempts` ([`Lease`]).
+//! - `NOTIFY`: [`QUEUE_CHANNEL`] on submission and release (payload: the runner),
+//!   [`EVENTS_CHANNEL`] on step commit, end and cancel (payload: the campaign id),
+//!   [`CANCEL_CHANNEL`] on a cancel request of a running campaign (payload: the id). Listeners are
+//!   a wake-up only: every reader polls too, so a missed notification (a reconnect, PgBouncer in
+//!   transaction mode) only delays.
+//!
+//! Migrations: `migrations/postgres/`, embedded; sqlx's migrator holds an advisory lock, so
+//! processes starting at once do not race.
+
+use std::time::Duration;
+
+use sqlx::postgres::{PgListener, PgPool, PgPoolOptions};
+
+use super::{
+    Backend, CAMPAIGN_COLUMNS, Campaign, CampaignRow, CancelOutcome, Claimed, DeleteOutcome, Lease, Status,
+    StepMark, StepProfiles, StepRecord, StoreError, attempts_error, counts_from,
+};
+
+/// Channel notified on submission and release (payload: runner name).
+pub const QUEUE_CHANNEL: &str = "railwear_queue";
+/// Channel notified when a campaign changed (step, end, cancel; payload: campaign id).
+pub const EVENTS_CHANNEL: &str = "railwear_events";
+/// Channel notified on a cancel request of a running campaign (payload: campaign id).
+pub const CANCEL_CHANNEL: &str = "railwear_cancel";
+
+/// The server's clock, Unix seconds.
+const NOW: &str = "extract(epoch from clock_timestamp())::float8";
+
+/// The PostgreSQL store: one pool.
+#[derive(Debug, Clone)]
+pub struct PgStore {
+    pool: PgPool,
+}
+
+fn sql(s: String) -> sqlx::AssertSqlSafe<String> {
+    sqlx::AssertSqlSafe(s.replace("{NOW}", NOW))
+}
+
+impl PgStore {
+    /// Connect to `url` with a pool of `connections` and apply the migrations.
+    pub async fn open(url: &str, connections: u32) -> Result<PgStore, StoreError> {
+        let pool = PgPoolOptions::new()
+            .max_connections(connections.max(2))
+            .acquire_timeout(Duration::from_secs(30))
+            .connect(url)
+            .await?;
+        sqlx::migrate!("./migrations/postgres").run(&pool).await?;
+        Ok(PgStore { pool })
+    }
+
+    /// A listener on [`QUEUE_CHANNEL`], [`EVENTS_CHANNEL`] and [`CANCEL_CHANNEL`] (its own
+    /// connection; it reconnects by itself).
+    pub async fn listener(&self) -> Result<PgListener, StoreError> {
+        let mut l = PgListener::connect_with(&self.pool).await?;
+        l.listen_all([QUEUE_CHANNEL, EVENTS_CHANNEL, CANCEL_CHANNEL])
+            .await?;
+        Ok(l)
+    }
+
+    /// The pool (tests, benchmarks).
+    pub fn pool(&self) -> &PgPool {
+        &self.pool
+    }
+}
+
+impl Backend for PgStore {
+    async fn insert_campaign(
+        &self,
+        runner: &str,
+        spec: &serde_json::Value,
+        total_distance_m: f64,
+    ) -> Result<i64, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let id: i64 = sqlx::query_scalar(sql(
+            "INSERT INTO campaigns (runner, spec, total_distance_m, created_at) VALUES ($1, $2, $3, {NOW}) \
+             RETURNING id"
+                .into(),
+        ))
+        .bind(runner)
+        .bind(spec.to_string())
+        .bind(total_distance_m)
+        .fetch_one(&mut *tx)
+        .await?;
+        sqlx::query("SELECT pg_notify($1, $2)")
+            .bind(QUEUE_CHANNEL)
+            .bind(runner)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(id)
+    }
+
+    async fn get(&self, id: i64) -> Result<Option<Campaign>, StoreError> {
+        let r: Option<CampaignRow> = sqlx::query_as(sql(format!(
+            "SELECT {CAMPAIGN_COLUMNS} FROM campaigns WHERE id = $1"
+        )))
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?;
+        r.map(Campaign::try_from).transpose()
+    }
+
+    async fn list(
+        &self,
+        status: Option<Status>,
+        limit: i64,
+        offset: i64,
+    ) -> Result<(Vec<Campaign>, i64), StoreError> {
+        let st = status.map(|s| s.as_str().to_string());
+        let rows: Vec<CampaignRow> = sqlx::query_as(sql(format!(
+            "SELECT {CAMPAIGN_COLUMNS} FROM campaigns WHERE ($1::text IS NULL OR status = $1) \
+             ORDER BY id DESC LIMIT $2 OFFSET $3"
+        )))
+        .bind(st.clone())
+        .bind(limit)
+        .bind(offset)
+        .fetch_all(&self.pool)
+        .await?;
+        let total: i64 =
+            sqlx::query_scalar("SELECT count(*) FROM campaigns WHERE ($1::text IS NULL OR status = $1)")
+                .bind(st)
+                .fetch_one(&self.pool)
+                .await?;
+        let list = rows
+            .into_iter()
+            .map(Campaign::try_from)
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((list, total))
+    }
+
+    async fn exists(&self, id: i64) -> Result<bool, StoreError> {
+        let r: Option<i32> = sqlx::query_scalar("SELECT 1 FROM campaigns WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(r.is_some())
+    }
+
+    async fn history(&self, id: i64, after: Option<i64>, limit: i64) -> Result<Vec<String>, StoreError> {
+        Ok(sqlx::query_scalar(
+            "SELECT metrics FROM steps WHERE campaign_id = $1 AND ($2::bigint IS NULL OR step > $2) \
+             ORDER BY step LIMIT $3",
+        )
+        .bind(id)
+        .bind(after)
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?)
+    }
+
+    async fn steps_since(&self, id: i64, after: Option<i64>) -> Result<Vec<StepMark>, StoreError> {
+        Ok(sqlx::query_as(
+            "SELECT step, distance_m FROM steps WHERE campaign_id = $1 AND ($2::bigint IS NULL OR step > $2) \
+             ORDER BY step",
+        )
+        .bind(id)
+        .bind(after)
+        .fetch_all(&self.pool)
+        .await?)
+    }
+
+    async fn step_profiles(&self, id: i64, step: Option<i64>) -> Result<Option<StepProfiles>, StoreError> {
+        Ok(sqlx::query_as(
+            "SELECT step, distance_m, profiles, wear_distribution FROM steps \
+             WHERE campaign_id = $1 AND ($2::bigint IS NULL OR step = $2) ORDER BY step DESC LIMIT 1",
+        )
+        .bind(id)
+        .bind(step)
+        .fetch_optional(&self.pool)
+        .await?)
+    }
+
+    async fn request_cancel(&self, id: i64) -> Result<CancelOutcome, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        // Lock the row, so a concurrent claim or end cannot slip between the check and the update.
+        let status: Option<String> =
+            sqlx::query_scalar("SELECT status FROM campaigns WHERE id = $1 FOR UPDATE")
+                .bind(id)
+                .fetch_optional(&mut *tx)
+                .await?;
+        let Some(status) = status else {
+            return Ok(CancelOutcome::NotFound);
+        };
+        let out = match status.parse::<Status>().map_err(StoreError::Data)? {
+            Status::Queued => {
+                sqlx::query(sql(
+                    "UPDATE campaigns SET status = 'cancelled', cancel_requested = TRUE, finished_at = {NOW} \
+                     WHERE id = $1"
+                        .into(),
+                ))
+                .bind(id)
+                .execute(&mut *tx)
+                .await?;
+                CancelOutcome::Cancelled
+            }
+            Status::Running => {
+                sqlx::query("UPDATE campaigns SET cancel_requested = TRUE WHERE id = $1")
+                    .bind(id)
+                    .execute(&mut *tx)
+                    .await?;
+                sqlx::query("SELECT pg_notify($1, $2)")
+                    .bind(CANCEL_CHANNEL)
+                    .bind(id.to_string())
+                    .execute(&mut *tx)
+                    .await?;
+                CancelOutcome::Requested
+            }
+            s => return Ok(CancelOutcome::AlreadyEnded(s)),
+        };
+        sqlx::query("SELECT pg_notify($1, $2)")
+            .bind(EVENTS_CHANNEL)
+            .bind(id.to_string())
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(out)
+    }
+
+    async fn delete(&self, id: i64) -> Result<DeleteOutcome, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let r: Option<String> = sqlx::query_scalar("SELECT status FROM campaigns WHERE id = $1 FOR UPDATE")
+            .bind(id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        let Some(s) = r else {
+            return Ok(DeleteOutcome::NotFound);
+        };
+        if s == "running" {
+            return Ok(DeleteOutcome::Running);
+        }
+        sqlx::query("DELETE FROM steps WHERE campaign_id = $1")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        sqlx::query("DELETE FROM campaigns WHERE id = $1")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(DeleteOutcome::Deleted)
+    }
+
+    async fn claim(
+        &self,
+        runner: &str,
+        owner: &str,
+        lease_s: f64,
+        max_attempts: i64,
+    ) -> Result<Option<Claimed>, StoreError> {
+        Ok(sqlx::query_as(sql("WITH next AS ( \
+                 SELECT id FROM campaigns \
+                 WHERE runner = $1 AND (status = 'queued' OR (status = 'running' \
+                     AND lease_expires_at < {NOW} AND NOT cancel_requested AND lost_leases + 1 < $4)) \
+                 ORDER BY id LIMIT 1 \
+                 FOR UPDATE SKIP LOCKED) \
+             UPDATE campaigns c SET status = 'running', lease_owner = $2, \
+                 lease_expires_at = {NOW} + $3, attempts = c.attempts + 1, \
+                 lost_leases = c.lost_leases + CASE WHEN c.status = 'running' THEN 1 ELSE 0 END, \
+                 started_at = coalesce(c.started_at, {NOW}) \
+             FROM next WHERE c.id = next.id \
+             RETURNING c.id, c.attempts, c.spec, c.total_distance_m, c.checkpoint, c.last_step, c.run_seconds"
+            .into()))
+        .bind(runner)
+        .bind(owner)
+        .bind(lease_s)
+        .bind(max_attempts)
+        .fetch_optional(&self.pool)
+        .await?)
+    }
+
+    async fn heartbeat(&self, id: i64, lease: &Lease, lease_s: f64) -> Result<Option<bool>, StoreError> {
+        Ok(
+            sqlx::query_scalar(sql("UPDATE campaigns SET lease_expires_at = {NOW} + $4 \
+             WHERE id = $1 AND lease_owner = $2 AND attempts = $3 AND status = 'running' \
+             RETURNING cancel_requested"
+                .into()))
+            .bind(id)
+            .bind(&lease.owner)
+            .bind(lease.attempt)
+            .bind(lease_s)
+            .fetch_optional(&self.pool)
+            .await?,
+        )
+    }
+
+    async fn commit_step(
+        &self,
+        id: i64,
+        lease: &Lease,
+        lease_s: f64,
+        s: &StepRecord,
+        write_progress: bool,
+    ) -> Result<bool, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let r = sqlx::query(sql(
+            "UPDATE campaigns SET last_step = $4, distance_done_m = $5, checkpoint = $6, \
+                 run_seconds = run_seconds + $7, lease_expires_at = {NOW} + $8, \
+                 progress = CASE WHEN $9 THEN least(1.0, $5 / total_distance_m) ELSE progress END, \
+                 eta_s = CASE WHEN $9 AND $5 > 0 THEN (run_seconds + $7) * (total_distance_m - $5) / $5 \
+                              ELSE eta_s END, \
+                 progress_at = CASE WHEN $9 THEN {NOW} ELSE progress_at END \
+             WHERE id = $1 AND lease_owner = $2 AND attempts = $3 AND status = 'running'"
+                .into(),
+        ))
+        .bind(id)
+        .bind(&lease.owner)
+        .bind(lease.attempt)
+        .bind(s.step as i64)
+        .bind(s.distance_m)
+        .bind(&s.checkpoint)
+        .bind(s.step_seconds)
+        .bind(lease_s)
+        .bind(write_progress)
+        .execute(&mut *tx)
+        .await?;
+        if r.rows_affected() != 1 {
+            tx.rollback().await?;
+            return Ok(false);
+        }
+        sqlx::query(sql(
+            "INSERT INTO steps (campaign_id, step, distance_m, metrics, profiles, wear_distribution, \
+                 step_seconds, committed_at) VALUES ($1, $2, $3, $4, $5, $6, $7, {NOW})"
+                .into(),
+        ))
+        .bind(id)
+        .bind(s.step as i64)
+        .bind(s.distance_m)
+        .bind(&s.metrics)
+        .bind(&s.profiles)
+        .bind(&s.wear_distribution)
+        .bind(s.step_seconds)
+        .execute(&mut *tx)
+        .await?;
+        sqlx::query("SELECT pg_notify($1, $2)")
+            .bind(EVENTS_CHANNEL)
+            .bind(id.to_string())
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(true)
+    }
+
+    async fn finish(
+        &self,
+        id: i64,
+        lease: &Lease,
+        status: Status,
+        error: Option<&str>,
+    ) -> Result<bool, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let r = sqlx::query(sql(
+            "UPDATE campaigns SET status = $4, error = $5, finished_at = {NOW}, lease_owner = NULL, \
+                 lease_expires_at = NULL, eta_s = CASE WHEN $4 = 'succeeded' THEN 0 ELSE eta_s END, \
+                 progress = least(1.0, distance_done_m / total_distance_m), progress_at = {NOW} \
+             WHERE id = $1 AND lease_owner = $2 AND attempts = $3 AND status = 'running'"
+                .into(),
+        ))
+        .bind(id)
+        .bind(&lease.owner)
+        .bind(lease.attempt)
+        .bind(status.as_str())
+        .bind(error)
+        .execute(&mut *tx)
+        .await?;
+        sqlx::query("SELECT pg_notify($1, $2)")
+            .bind(EVENTS_CHANNEL)
+            .bind(id.to_string())
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(r.rows_affected() == 1)
+    }
+
+    async fn release(&self, id: i64, lease: &Lease) -> Result<bool, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let runner: Option<String> = sqlx::query_scalar(
+            "UPDATE campaigns SET status = 'queued', lease_owner = NULL, lease_expires_at = NULL \
+             WHERE id = $1 AND lease_owner = $2 AND attempts = $3 AND status = 'running' RETURNING runner",
+        )
+        .bind(id)
+        .bind(&lease.owner)
+        .bind(lease.attempt)
+        .fetch_optional(&mut *tx)
+        .await?;
+        if let Some(runner) = &runner {
+            sqlx::query("SELECT pg_notify($1, $2)")
+                .bind(QUEUE_CHANNEL)
+                .bind(runner)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        Ok(runner.is_some())
+    }
+
+    async fn recover_expired(&self, max_attempts: i64) -> Result<u64, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let a = sqlx::query(sql(
+            "UPDATE campaigns SET status = 'cancelled', finished_at = {NOW}, lease_owner = NULL, \
+                 lease_expires_at = NULL \
+             WHERE status = 'running' AND lease_expires_at < {NOW} AND cancel_requested"
+                .into(),
+        ))
+        .execute(&mut *tx)
+        .await?;
+        let failing: Vec<(i64, i64, i64)> =
+            sqlx::query_as(sql("SELECT id, lost_leases + 1, attempts FROM campaigns \
+             WHERE status = 'running' AND lease_expires_at < {NOW} AND lost_leases + 1 >= $1 \
+             FOR UPDATE SKIP LOCKED"
+                .into()))
+            .bind(max_attempts)
+            .fetch_all(&mut *tx)
+            .await?;
+        for (id, lost, attempts) in &failing {
+            sqlx::query(sql(
+                "UPDATE campaigns SET status = 'failed', finished_at = {NOW}, lease_owner = NULL, \
+                     lease_expires_at = NULL, lost_leases = $2, error = $3 WHERE id = $1"
+                    .into(),
+            ))
+            .bind(id)
+            .bind(lost)
+            .bind(attempts_error(*lost, *attempts))
+            .execute(&mut *tx)
+            .await?;
+        }
+        let requeued: Vec<String> = sqlx::query_scalar(sql(
+            "UPDATE campaigns SET status = 'queued', lease_owner = NULL, lease_expires_at = NULL, \
+                 lost_leases = lost_leases + 1 \
+             WHERE status = 'running' AND lease_expires_at < {NOW} RETURNING runner"
+                .into(),
+        ))
+        .fetch_all(&mut *tx)
+        .await?;
+        let touched = a.rows_affected() + failing.len() as u64 + requeued.len() as u64;
+        if touched > 0 {
+            sqlx::query("SELECT pg_notify($1, '')")
+                .bind(QUEUE_CHANNEL)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        Ok(touched)
+    }
+
+    async fn counts(&self) -> Result<Vec<(Status, i64)>, StoreError> {
+        let rows: Vec<(String, i64)> =
+            sqlx::query_as("SELECT status, count(*) FROM campaigns GROUP BY status")
+                .fetch_all(&self.pool)
+                .await?;
+        Ok(counts_from(rows))
+    }
+
+    async fn ping(&self) -> bool {
+        sqlx::query("SELECT 1").fetch_one(&self.pool).await.is_ok()
+    }
+
+    async fn close(&self) {
+        self.pool.close().await;
+    }
+}

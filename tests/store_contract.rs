@@ -1,0 +1,318 @@
+//! The store contract: one suite, run unchanged against both backends — SQLite (a temporary
+//! file) and PostgreSQL (a fresh database on the server of `RAILWEAR_TEST_POSTGRES_URL`; without
+//! it the Postgres tests print SKIPPED, and fail under `RAILWEAR_REQUIRE_POSTGRES=1`).
+//!
+//! Covered: oldest-first claims of the claiming runner only, fenced commits and heartbeats
+//! (owner *and* attempt), expired leases (claimed again directly or recovered; cancel requests end
+//! cancelled; the `max_attempts`-th lost lease fails naming the attempts), graceful release not
+//! counting as lost, cancel and delete rules, history pages, steps since, concurrent claims
+//! never sharing a campaign. Plus: an SQLite database written by the previous schema (migration
+//! 0001 only) migrates forward without loss.
+
+#[path = "service_support/mod.rs"]
+mod support;
+
+use std::collections::HashSet;
+
+use railwear::store::{CancelOutcome, DeleteOutcome, Lease, Status, StepRecord, Store};
+use serde_json::json;
+
+fn step(k: u32) -> StepRecord {
+    StepRecord {
+        step: k,
+        distance_m: 10.0 * k as f64,
+        metrics: format!("{{\"step\":{k},\"x\":0.30000000000000004}}"),
+        profiles: format!("{{\"left\":{{\"k\":{k}}}}}"),
+        wear_distribution: "{}".into(),
+        checkpoint: format!("{{\"after\":{k},\"x\":0.1}}"),
+        step_seconds: 0.5,
+    }
+}
+
+fn lease(owner: &str, attempt: i64) -> Lease {
+    Lease {
+        owner: owner.into(),
+        attempt,
+    }
+}
+
+async fn claim(s: &Store, owner: &str) -> Option<(i64, Lease)> {
+    s.claim("t", owner, 60.0, 3)
+        .await
+        .unwrap()
+        .map(|c| (c.id, lease(owner, c.attempts)))
+}
+
+async fn contract(s: Store) {
+    let a = s.insert_campaign("t", &json!({"n": 1}), 20.0).await.unwrap();
+    let other = s
+        .insert_campaign("other-runner", &json!({"n": 0}), 20.0)
+        .await
+        .unwrap();
+    let b = s.insert_campaign("t", &json!({"n": 2}), 20.0).await.unwrap();
+    assert_eq!(s.get(a).await.unwrap().unwrap().spec, json!({"n": 1}));
+
+    // Oldest first, only the claiming runner's; a claimed campaign is not claimed again.
+    let (ia, la) = claim(&s, "w1").await.unwrap();
+    assert_eq!((ia, la.attempt), (a, 1));
+    let cb = s.claim("t", "w2", 60.0, 3).await.unwrap().unwrap();
+    assert_eq!(cb.id, b);
+    assert!(cb.checkpoint.is_none() && cb.last_step.is_none());
+    let lb = lease("w2", cb.attempts);
+    assert!(
+        claim(&s, "w3").await.is_none(),
+        "the other runner's campaign is not ours"
+    );
+    assert_eq!(s.get(other).await.unwrap().unwrap().status, Status::Queued);
+
+    // Only the lease holder commits: wrong owner, or right owner with a wrong attempt, writes nothing.
+    assert!(s.commit_step(a, &la, 60.0, &step(0), true).await.unwrap());
+    assert!(
+        !s.commit_step(a, &lease("w2", 1), 60.0, &step(1), true)
+            .await
+            .unwrap()
+    );
+    assert!(
+        !s.commit_step(a, &lease("w1", 2), 60.0, &step(1), true)
+            .await
+            .unwrap()
+    );
+    assert!(s.commit_step(a, &la, 60.0, &step(1), false).await.unwrap());
+    let c = s.get(a).await.unwrap().unwrap();
+    assert_eq!(c.last_step, Some(1));
+    assert_eq!(c.distance_done_m, 10.0);
+    assert_eq!(c.progress, 0.5);
+    assert_eq!(
+        s.history_all(a).await.unwrap(),
+        vec![step(0).metrics, step(1).metrics],
+        "verbatim, byte for byte"
+    );
+    assert_eq!(s.history(a, Some(0), 10).await.unwrap(), vec![step(1).metrics]);
+    assert_eq!(s.history(a, None, 1).await.unwrap(), vec![step(0).metrics]);
+    let marks = s.steps_since(a, Some(0)).await.unwrap();
+    assert_eq!((marks.len(), marks[0].step, marks[0].distance_m), (1, 1, 10.0));
+    let p = s.step_profiles(a, None).await.unwrap().unwrap();
+    assert_eq!((p.step, p.profiles.as_str()), (1, step(1).profiles.as_str()));
+    assert_eq!(
+        s.step_profiles(a, Some(0)).await.unwrap().unwrap().profiles,
+        step(0).profiles
+    );
+    assert!(s.step_profiles(a, Some(7)).await.unwrap().is_none());
+    assert_eq!(s.heartbeat(a, &lease("w2", 1), 60.0).await.unwrap(), None);
+    assert_eq!(s.heartbeat(a, &la, 60.0).await.unwrap(), Some(false));
+
+    // A running campaign cannot be deleted; a cancel request is seen by the next heartbeat.
+    assert_eq!(s.delete(a).await.unwrap(), DeleteOutcome::Running);
+    assert_eq!(s.request_cancel(b).await.unwrap(), CancelOutcome::Requested);
+    assert_eq!(s.heartbeat(b, &lb, 60.0).await.unwrap(), Some(true));
+
+    // Leases expire (a heartbeat with a lease in the past): the cancel-requested b ends
+    // cancelled, a is re-queued with its checkpoint and one lost lease.
+    s.heartbeat(a, &la, -1.0).await.unwrap();
+    s.heartbeat(b, &lb, -1.0).await.unwrap();
+    assert_eq!(s.recover_expired(3).await.unwrap(), 2);
+    assert_eq!(s.get(b).await.unwrap().unwrap().status, Status::Cancelled);
+    let again = s.claim("t", "w1", 60.0, 3).await.unwrap().unwrap();
+    assert_eq!((again.id, again.attempts, again.last_step), (a, 2, Some(1)));
+    assert_eq!(again.checkpoint.as_deref(), Some("{\"after\":1,\"x\":0.1}"));
+    // The same owner name with the old attempt is fenced off (fence per claim, not per name).
+    assert!(
+        !s.commit_step(a, &la, 60.0, &step(2), true).await.unwrap(),
+        "old attempt"
+    );
+    let la2 = lease("w1", 2);
+    assert!(s.commit_step(a, &la2, 60.0, &step(2), true).await.unwrap());
+
+    // A graceful release gives the attempt back: it does not count as lost.
+    assert!(s.release(a, &la2).await.unwrap());
+    assert!(!s.release(a, &la2).await.unwrap(), "released once");
+    let (_, la3) = claim(&s, "w5").await.unwrap();
+    assert_eq!(la3.attempt, 3);
+    // An expired lease is claimed again directly (one statement), counting a lost lease (2 now).
+    s.heartbeat(a, &la3, -1.0).await.unwrap();
+    let (ia4, la4) = claim(&s, "w6").await.unwrap();
+    assert_eq!((ia4, la4.attempt), (a, 4));
+    assert!(!s.commit_step(a, &la3, 60.0, &step(3), true).await.unwrap());
+    assert_eq!(s.heartbeat(a, &la3, 60.0).await.unwrap(), None);
+    // The third lost lease (max_attempts 3) is not claimed but failed, naming the attempts.
+    s.heartbeat(a, &la4, -1.0).await.unwrap();
+    assert!(claim(&s, "w7").await.is_none());
+    assert_eq!(s.recover_expired(3).await.unwrap(), 1);
+    let c = s.get(a).await.unwrap().unwrap();
+    assert_eq!(c.status, Status::Failed);
+    let err = c.error.unwrap();
+    assert!(
+        err.contains("stopped 3 times") && err.contains("4 attempt(s)"),
+        "{err}"
+    );
+    assert!(
+        !s.finish(a, &la4, Status::Succeeded, None).await.unwrap(),
+        "fenced after failure"
+    );
+    assert_eq!(
+        s.request_cancel(a).await.unwrap(),
+        CancelOutcome::AlreadyEnded(Status::Failed)
+    );
+
+    // Queued campaigns cancel at once; ended ones delete with their steps.
+    let q = s.insert_campaign("t", &json!({}), 1.0).await.unwrap();
+    assert_eq!(s.request_cancel(q).await.unwrap(), CancelOutcome::Cancelled);
+    assert!(claim(&s, "w8").await.is_none());
+    assert_eq!(s.request_cancel(9999).await.unwrap(), CancelOutcome::NotFound);
+    assert_eq!(s.delete(a).await.unwrap(), DeleteOutcome::Deleted);
+    assert!(s.get(a).await.unwrap().is_none());
+    assert!(!s.exists(a).await.unwrap());
+    assert!(s.history_all(a).await.unwrap().is_empty());
+    assert_eq!(s.delete(a).await.unwrap(), DeleteOutcome::NotFound);
+    let (list, total) = s.list(Some(Status::Cancelled), 10, 0).await.unwrap();
+    assert_eq!(total, 2);
+    assert_eq!(list[0].id, q, "newest first");
+    let (page, total) = s.list(None, 1, 1).await.unwrap();
+    assert_eq!((page.len(), total), (1, 3));
+    let counts = s.counts().await.unwrap();
+    assert_eq!(counts.iter().find(|(x, _)| *x == Status::Queued).unwrap().1, 1);
+
+    // A run to the end: finish succeeds once, for the holder only.
+    let d = s.insert_campaign("t", &json!({"n": 4}), 10.0).await.unwrap();
+    let (id, ld) = claim(&s, "w9").await.unwrap();
+    assert_eq!(id, d);
+    assert!(s.commit_step(d, &ld, 60.0, &step(1), true).await.unwrap());
+    assert!(
+        !s.finish(d, &lease("w0", ld.attempt), Status::Succeeded, None)
+            .await
+            .unwrap()
+    );
+    assert!(s.finish(d, &ld, Status::Succeeded, None).await.unwrap());
+    let c = s.get(d).await.unwrap().unwrap();
+    assert_eq!(
+        (c.status, c.progress, c.eta_s),
+        (Status::Succeeded, 1.0, Some(0.0))
+    );
+    assert!(s.ping().await);
+
+    // Concurrent claims: 24 campaigns, 6 claimers at once, each campaign claimed exactly once.
+    let mut ids = HashSet::new();
+    for n in 0..24 {
+        ids.insert(s.insert_campaign("conc", &json!({"n": n}), 1.0).await.unwrap());
+    }
+    let mut tasks = Vec::new();
+    for w in 0..6 {
+        let s = s.clone();
+        tasks.push(tokio::spawn(async move {
+            let mut got = Vec::new();
+            while let Some(c) = s.claim("conc", &format!("c{w}"), 60.0, 3).await.unwrap() {
+                got.push(c.id);
+            }
+            got
+        }));
+    }
+    let mut claimed = Vec::new();
+    for t in tasks {
+        claimed.extend(t.await.unwrap());
+    }
+    claimed.sort();
+    let mut want: Vec<i64> = ids.into_iter().collect();
+    want.sort();
+    assert_eq!(claimed, want, "every campaign claimed exactly once");
+    s.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn contract_sqlite() {
+    let dir = support::temp_dir("contract-sqlite");
+    let db = dir.join("db.sqlite");
+    contract(Store::open(db.to_str().unwrap(), 4).await.unwrap()).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn contract_postgres() {
+    let Some(url) = support::postgres_db("contract").await else {
+        return;
+    };
+    contract(Store::open(&url, 8).await.unwrap()).await;
+}
+
+/// The schema of migration 0001 as the previous release wrote it, with a finished campaign and
+/// a running one: opening it applies the later migrations and keeps every row.
+#[tokio::test]
+async fn sqlite_database_of_the_previous_schema_migrates_forward() {
+    use sqlx::Connection;
+    let dir = support::temp_dir("contract-migrate");
+    let db = dir.join("old.sqlite");
+    let url = format!("sqlite://{}?mode=rwc", db.display());
+    {
+        let mut c = sqlx::SqliteConnection::connect(&url).await.unwrap();
+        // What `sqlx::migrate!("./migrations")` of the previous release did: run 0001 and record
+        // it with its checksum.
+        let m = sqlx::migrate::Migrator::new(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/migrations/sqlite"
+        )))
+        .await
+        .unwrap();
+        let first = m.iter().next().unwrap().clone();
+        assert_eq!(first.version, 1);
+        sqlx::raw_sql(sqlx::AssertSqlSafe(first.sql.as_str().to_string()))
+            .execute(&mut c)
+            .await
+            .unwrap();
+        sqlx::query(
+            "CREATE TABLE _sqlx_migrations (version BIGINT PRIMARY KEY, description TEXT NOT NULL, \
+             installed_on TIMESTAMP NOT NULL DEFAULT CURRENT_TIMESTAMP, success BOOLEAN NOT NULL, \
+             checksum BLOB NOT NULL, execution_time BIGINT NOT NULL)",
+        )
+        .execute(&mut c)
+        .await
+        .unwrap();
+        sqlx::query("INSERT INTO _sqlx_migrations (version, description, success, checksum, execution_time) VALUES (1, ?, TRUE, ?, 1)")
+            .bind(first.description.to_string())
+            .bind(first.checksum.to_vec())
+            .execute(&mut c)
+            .await
+            .unwrap();
+        sqlx::query(
+            "INSERT INTO campaigns (id, runner, spec, status, total_distance_m, last_step, distance_done_m, \
+             checkpoint, created_at, finished_at, attempts) VALUES \
+             (1, 'test-wear', '{\"steps\":1}', 'succeeded', 10.0, 1, 10.0, '{\"c\":1}', 1.5, 2.5, 1), \
+             (2, 'test-wear', '{\"steps\":3}', 'running', 30.0, 0, 0.0, '{\"c\":0}', 3.5, NULL, 2)",
+        )
+        .execute(&mut c)
+        .await
+        .unwrap();
+        sqlx::query("UPDATE campaigns SET lease_owner = 'pid-1-1', lease_expires_at = 0 WHERE id = 2")
+            .execute(&mut c)
+            .await
+            .unwrap();
+        for (id, k) in [(1, 0), (1, 1), (2, 0)] {
+            sqlx::query("INSERT INTO steps VALUES (?, ?, ?, ?, '{\"left\":{}}', '{}', 0.25, 4.5)")
+                .bind(id)
+                .bind(k)
+                .bind(10.0 * k as f64)
+                .bind(format!("{{\"step\":{k},\"v\":0.1}}"))
+                .execute(&mut c)
+                .await
+                .unwrap();
+        }
+        c.close().await.unwrap();
+    }
+    let s = Store::open(db.to_str().unwrap(), 2).await.unwrap();
+    let done = s.get(1).await.unwrap().unwrap();
+    assert_eq!(
+        (done.status, done.attempts, done.last_step),
+        (Status::Succeeded, 1, Some(1))
+    );
+    assert_eq!(done.spec, json!({"steps": 1}));
+    assert_eq!(
+        s.history_all(1).await.unwrap(),
+        vec!["{\"step\":0,\"v\":0.1}", "{\"step\":1,\"v\":0.1}"]
+    );
+    // The running campaign of the old schema, its lease expired, resumes from its checkpoint.
+    let c = s.claim("test-wear", "new", 60.0, 3).await.unwrap().unwrap();
+    assert_eq!((c.id, c.attempts, c.last_step), (2, 3, Some(0)));
+    assert_eq!(c.checkpoint.as_deref(), Some("{\"c\":0}"));
+    let next = s.insert_campaign("test-wear", &json!({}), 1.0).await.unwrap();
+    assert_eq!(next, 3, "ids continue");
+    s.close().await;
+    // Opening again is a no-op (checksums match).
+    Store::open(db.to_str().unwrap(), 2).await.unwrap().close().await;
+}
