@@ -6,6 +6,16 @@ info:
     Wheel-wear prediction as a batch service. Submit a wear campaign with `POST /campaigns`,
     follow it with `GET /campaigns/{id}/events` (SSE) or by polling `GET /campaigns/{id}`, then read
     the wear history and the worn profiles. Every error has the shape of `Error`.
+
+    Guard (src/http/guard.rs), on every route of `railwear serve`: with a token (`--token-file`
+    or `RAILWEAR_TOKEN`, required on a non-loopback address unless `--insecure-no-auth`),
+    POST and DELETE need `Authorization: Bearer <token>` (401 `Unauthorized` otherwise; GETs
+    too with `--token-required-for-reads`, except `/healthz`). State-changing requests with a
+    foreign `Origin` or `Sec-Fetch-Site: cross-site` get 403 `Forbidden` (field `origin`), with
+    a form content type 415; on a loopback address a `Host` other than the server's gets 403
+    (field `host`). Analyses beyond the cap of concurrent ones get 429 `TooManyRequests`; an
+    internal failure (a panic) is 500 `Internal`. A `--role worker` process serves only
+    `/healthz` and `/metrics`.
     Kept in step with the router by tests/service_openapi.rs (every route here is served, answers
     only the documented statuses, and no route is missing).
 servers:
@@ -80,6 +90,10 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
           $ref: '#/components/responses/Unprocessable'
+        '429':
+          $ref: '#/components/responses/TooManyRequests'
+        '500':
+          $ref: '#/components/responses/Internal'
   /analyses/contact:
     post:
       summary: One rolling-contact patch — Hertz ellipse and creep forces (FASTSIM or a fast creep law), optionally the cell field.
@@ -104,6 +118,10 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
           $ref: '#/components/responses/Unprocessable'
+        '429':
+          $ref: '#/components/responses/TooManyRequests'
+        '500':
+          $ref: '#/components/responses/Internal'
   /analyses/contact/normalised:
     post:
       summary: Kalker's normalised FASTSIM problem (ux, uy, fx, fy on his mx×my grid with his strip tolerance) → Tx, Ty = F/(μN) in the signs of his 1982 table.
@@ -128,6 +146,10 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
           $ref: '#/components/responses/Unprocessable'
+        '429':
+          $ref: '#/components/responses/TooManyRequests'
+        '500':
+          $ref: '#/components/responses/Internal'
   /analyses/critical-speed:
     post:
       summary: Linear and/or nonlinear critical speed of the bogie (preset vehicle, real profiles, a creep law).
@@ -152,6 +174,10 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
           $ref: '#/components/responses/Unprocessable'
+        '429':
+          $ref: '#/components/responses/TooManyRequests'
+        '500':
+          $ref: '#/components/responses/Internal'
   /analyses/simulate:
     post:
       summary: Time histories of the bogie at one speed (y, ψ of every body; contact forces per wheel).
@@ -176,6 +202,10 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
           $ref: '#/components/responses/Unprocessable'
+        '429':
+          $ref: '#/components/responses/TooManyRequests'
+        '500':
+          $ref: '#/components/responses/Internal'
   /profiles:
     get:
       summary: The built-in profiles with their kind.
@@ -424,7 +454,36 @@ components:
       description: Profile name (left, right, rail or roller); default all (json) or the first in name order.
       schema:
         type: string
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: The token of `--token-file` or `RAILWEAR_TOKEN`; needed for writes when the server has one.
   responses:
+    Unauthorized:
+      description: Missing or wrong bearer token (field `authorization`); nothing was done.
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+    Forbidden:
+      description: A cross-site request (field `origin`) or, on loopback, a foreign Host header (field `host`).
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+    TooManyRequests:
+      description: As many analyses as the cap allows are already running; retry later.
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+    Internal:
+      description: An internal failure (logged); not the client's fault.
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
     Profiles:
       description: Profiles of one step.
       content:

@@ -60,6 +60,16 @@ pub struct ServeArgs {
     /// graceful stops do not count.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub max_attempts: u32,
+    /// File holding the bearer token that write requests must present (else `RAILWEAR_TOKEN`).
+    /// Required on a non-loopback --bind unless --insecure-no-auth.
+    #[arg(long)]
+    pub token_file: Option<std::path::PathBuf>,
+    /// Listen on a non-loopback address without a token (anyone who can reach it may write).
+    #[arg(long)]
+    pub insecure_no_auth: bool,
+    /// GETs need the token too (`/healthz` stays open).
+    #[arg(long)]
+    pub token_required_for_reads: bool,
     /// Campaigns run at once (default: half the CPUs, at least 1).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub workers: Option<u16>,
@@ -177,6 +187,24 @@ fn serve(args: ServeArgs) -> Result<(), CliError> {
             std::sync::Arc::new(crate::worker::demo::DemoRunner)
         }
     };
+    let token = match &args.token_file {
+        Some(path) => Some(
+            std::fs::read_to_string(path)
+                .map_err(|e| CliError {
+                    message: format!("--token-file: cannot read {}: {e}", path.display()),
+                    code: 2,
+                })?
+                .trim()
+                .to_string(),
+        ),
+        None => std::env::var("RAILWEAR_TOKEN").ok().map(|t| t.trim().to_string()),
+    };
+    if token.as_deref() == Some("") {
+        return Err(CliError {
+            message: "--token-file: the token is empty (also RAILWEAR_TOKEN)".into(),
+            code: 2,
+        });
+    }
     let role = match args.role {
         RoleArg::All => crate::http::Role::All,
         RoleArg::Api => crate::http::Role::Api,
@@ -193,6 +221,9 @@ fn serve(args: ServeArgs) -> Result<(), CliError> {
             max_attempts: i64::from(args.max_attempts),
             ..Default::default()
         },
+        token,
+        token_required_for_reads: args.token_required_for_reads,
+        insecure_no_auth: args.insecure_no_auth,
     };
     rt.block_on(crate::http::serve_campaigns(cfg))
         .map_err(|message| CliError { message, code: 1 })

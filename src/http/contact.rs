@@ -10,7 +10,7 @@
 use axum::routing::post;
 use axum::{Json, Router};
 
-use super::{ApiError, ApiJson, run_blocking};
+use super::{ApiError, ApiJson, run_analysis};
 use crate::contact::analysis::{
     ContactReport, ContactRequest, NormalisedReport, NormalisedRequest, analyse, analyse_normalised,
 };
@@ -23,7 +23,7 @@ pub fn router() -> Router {
 }
 
 async fn normalised(ApiJson(req): ApiJson<NormalisedRequest>) -> Result<Json<NormalisedReport>, ApiError> {
-    let report = run_blocking("normalised contact analysis", move || {
+    let report = run_analysis("normalised contact analysis", move || {
         analyse_normalised(&req).map_err(ApiError::from)
     })
     .await?;
@@ -31,6 +31,6 @@ async fn normalised(ApiJson(req): ApiJson<NormalisedRequest>) -> Result<Json<Nor
 }
 
 async fn contact(ApiJson(req): ApiJson<ContactRequest>) -> Result<Json<ContactReport>, ApiError> {
-    let report = run_blocking("contact analysis", move || analyse(&req).map_err(ApiError::from)).await?;
+    let report = run_analysis("contact analysis", move || analyse(&req).map_err(ApiError::from)).await?;
     Ok(Json(report))
 }

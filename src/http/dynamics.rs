@@ -12,7 +12,7 @@
 use axum::routing::post;
 use axum::{Json, Router};
 
-use super::{ApiError, ApiJson, run_blocking};
+use super::{ApiError, ApiJson, run_analysis};
 use crate::dynamics::adapters::{CriticalSpeedReport, CriticalSpeedRequest, SimulateReport, SimulateRequest};
 
 /// Routes of these analyses.
@@ -25,7 +25,7 @@ pub fn router() -> Router {
 async fn critical_speed(
     ApiJson(req): ApiJson<CriticalSpeedRequest>,
 ) -> Result<Json<CriticalSpeedReport>, ApiError> {
-    let report = run_blocking("critical-speed analysis", move || {
+    let report = run_analysis("critical-speed analysis", move || {
         req.run().map_err(ApiError::from)
     })
     .await?;
@@ -33,6 +33,6 @@ async fn critical_speed(
 }
 
 async fn simulate(ApiJson(req): ApiJson<SimulateRequest>) -> Result<Json<SimulateReport>, ApiError> {
-    let report = run_blocking("simulation", move || req.run().map_err(ApiError::from)).await?;
+    let report = run_analysis("simulation", move || req.run().map_err(ApiError::from)).await?;
     Ok(Json(report))
 }

@@ -4,7 +4,7 @@
 use axum::routing::post;
 use axum::{Json, Router};
 
-use super::{ApiError, ApiJson, run_blocking};
+use super::{ApiError, ApiJson, run_analysis};
 use crate::geometry::GeometryReport;
 use crate::geometry::request::GeometryRequest;
 
@@ -14,6 +14,6 @@ pub fn router() -> Router {
 }
 
 async fn geometry(ApiJson(req): ApiJson<GeometryRequest>) -> Result<Json<GeometryReport>, ApiError> {
-    let report = run_blocking("geometry", move || req.run().map_err(ApiError::from)).await?;
+    let report = run_analysis("geometry", move || req.run().map_err(ApiError::from)).await?;
     Ok(Json(report))
 }

@@ -11,6 +11,7 @@ pub mod contact;
 pub mod dynamics;
 pub mod error;
 pub mod geometry;
+pub mod guard;
 pub mod json;
 pub mod metrics;
 pub mod static_files;
@@ -111,6 +112,37 @@ where
     }
 }
 
+/// Run a synchronous analysis through [`run_blocking`], at most [`guard::analysis_limit`] at
+/// once across the process: beyond that, 429 at once (the caller may retry). The permit is held
+/// by the computation, so a client that went away still counts until its computation ends.
+pub async fn run_analysis<T, F>(what: &'static str, f: F) -> Result<T, ApiError>
+where
+    F: FnOnce() -> Result<T, ApiError> + Send + 'static,
+    T: Send + 'static,
+{
+    let Ok(permit) = analysis_permits().clone().try_acquire_owned() else {
+        return Err(ApiError::new(
+            axum::http::StatusCode::TOO_MANY_REQUESTS,
+            "",
+            format!(
+                "{} analyses are already running; retry later",
+                guard::analysis_limit()
+            ),
+        ));
+    };
+    run_blocking(what, move || {
+        let _permit = permit;
+        f()
+    })
+    .await
+}
+
+/// The permits of [`run_analysis`] (one per analysis running; [`guard::analysis_limit`] in all).
+pub fn analysis_permits() -> &'static Arc<tokio::sync::Semaphore> {
+    static PERMITS: std::sync::OnceLock<Arc<tokio::sync::Semaphore>> = std::sync::OnceLock::new();
+    PERMITS.get_or_init(|| Arc::new(tokio::sync::Semaphore::new(guard::analysis_limit())))
+}
+
 /// Bind `addr` and serve the stateless [`app`] until Ctrl-C / SIGTERM (`railwear serve` uses
 /// [`serve_campaigns`]).
 pub async fn serve(addr: SocketAddr) -> std::io::Result<()> {
@@ -155,12 +187,28 @@ pub struct ServeConfig {
     pub runner: Arc<dyn crate::worker::CampaignRunner>,
     /// Worker settings (number of workers, lease).
     pub worker: crate::worker::WorkerConfig,
+    /// Bearer token for writes (and reads with `token_required_for_reads`).
+    pub token: Option<String>,
+    /// Whether GETs need the token too.
+    pub token_required_for_reads: bool,
+    /// Allow a non-loopback address without a token.
+    pub insecure_no_auth: bool,
 }
 
 /// Open the store, start the workers (roles `all`, `worker`), bind and serve the role's routes
 /// until Ctrl-C / SIGTERM; then stop claiming, let running campaigns checkpoint their current
 /// step, and exit. Prints `listening on http://ADDR` on stderr once bound.
 pub async fn serve_campaigns(mut cfg: ServeConfig) -> Result<(), String> {
+    if !cfg.bind.ip().is_loopback() && cfg.token.is_none() && !cfg.insecure_no_auth {
+        return Err(format!(
+            "refusing to listen on {} (not a loopback address) without a token: give --token-file or \
+             RAILWEAR_TOKEN, or --insecure-no-auth to accept writes from anyone who can reach it",
+            cfg.bind
+        ));
+    }
+    if cfg.token_required_for_reads && cfg.token.is_none() {
+        return Err("--token-required-for-reads needs a token (--token-file or RAILWEAR_TOKEN)".into());
+    }
     let shown = crate::store::redact(&cfg.db);
     let store = crate::store::Store::open(&cfg.db, 8)
         .await
@@ -188,10 +236,18 @@ pub async fn serve_campaigns(mut cfg: ServeConfig) -> Result<(), String> {
     } else {
         "no workers".to_string()
     };
+    let role = match cfg.role {
+        Role::All => String::new(),
+        r => format!(", role {}", r.as_str()),
+    };
+    let auth = if cfg.token.is_some() {
+        ", token required for writes"
+    } else {
+        ""
+    };
     eprintln!(
-        "listening on http://{addr} (database {shown}, runner {}, {workers}, role {})",
+        "listening on http://{addr} (database {shown}, runner {}, {workers}{role}{auth})",
         shared.runner.name(),
-        cfg.role.as_str()
     );
     let state = AppState {
         shared,
@@ -201,6 +257,14 @@ pub async fn serve_campaigns(mut cfg: ServeConfig) -> Result<(), String> {
         Role::Worker => worker_app(state),
         Role::All | Role::Api => app_with(state),
     };
+    let app = guard::guarded(
+        app,
+        guard::GuardConfig {
+            token: cfg.token,
+            token_required_for_reads: cfg.token_required_for_reads,
+            loopback: addr.ip().is_loopback().then_some(addr),
+        },
+    );
     let mut graceful = stop_rx;
     let served = axum::serve(listener, app)
         .with_graceful_shutdown(async move {

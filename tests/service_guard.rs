@@ -1,0 +1,263 @@
+//! Who may write and what a request may cost (issue 13), through `oneshot` on the guarded
+//! router (no port): bearer token on writes (401 in the error shape, nothing stored), optional
+//! token on reads, cross-site requests refused (Origin, Sec-Fetch-Site, form content types), the
+//! Host check of a loopback server (DNS rebinding), the analysis cap (429); and a process that
+//! refuses to listen on a non-loopback address without a token.
+
+#[path = "service_support/mod.rs"]
+mod support;
+
+use std::sync::Arc;
+
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use railwear::http::guard::{GuardConfig, constant_time_eq, guarded};
+use railwear::http::{AppState, app_with};
+use railwear::store::Store;
+use railwear::worker::demo::DemoRunner;
+use railwear::worker::{Shared, WorkerConfig};
+use serde_json::Value;
+use tower::ServiceExt;
+
+const TOKEN: &str = "s3cret-token-of-the-test";
+
+async fn app(dir: &support::TempDir, cfg: GuardConfig) -> (axum::Router, Arc<Shared>) {
+    let store = Store::open_sqlite(&dir.join("db.sqlite"), 2).await.unwrap();
+    let shared = Shared::new(store, Arc::new(DemoRunner), WorkerConfig::default());
+    let (_tx, rx) = tokio::sync::watch::channel(false);
+    std::mem::forget(_tx);
+    let app = app_with(AppState {
+        shared: shared.clone(),
+        shutdown: rx,
+    });
+    (guarded(app, cfg), shared)
+}
+
+async fn send(app: &axum::Router, req: Request<Body>) -> (StatusCode, Value) {
+    let r = app.clone().oneshot(req).await.unwrap();
+    let status = r.status();
+    let bytes = axum::body::to_bytes(r.into_body(), 1 << 20).await.unwrap();
+    (status, serde_json::from_slice(&bytes).unwrap_or(Value::Null))
+}
+
+fn post(path: &str, auth: Option<&str>) -> axum::http::request::Builder {
+    let b = Request::post(path).header("host", "127.0.0.1:8080");
+    match auth {
+        Some(t) => b.header("authorization", format!("Bearer {t}")),
+        None => b,
+    }
+}
+
+fn submit(auth: Option<&str>) -> Request<Body> {
+    post("/campaigns", auth)
+        .header("content-type", "application/json")
+        .body(Body::from(r#"{"steps": 1}"#))
+        .unwrap()
+}
+
+fn get(path: &str, auth: Option<&str>) -> Request<Body> {
+    let b = Request::get(path).header("host", "127.0.0.1:8080");
+    let b = match auth {
+        Some(t) => b.header("authorization", format!("Bearer {t}")),
+        None => b,
+    };
+    b.body(Body::empty()).unwrap()
+}
+
+fn loopback() -> Option<std::net::SocketAddr> {
+    Some("127.0.0.1:8080".parse().unwrap())
+}
+
+#[test]
+fn constant_time_comparison_is_a_comparison() {
+    assert!(constant_time_eq(b"abc", b"abc"));
+    assert!(!constant_time_eq(b"abc", b"abd"));
+    assert!(!constant_time_eq(b"abc", b"abcd"));
+    assert!(!constant_time_eq(b"", b"a"));
+    assert!(constant_time_eq(b"", b""));
+}
+
+#[tokio::test]
+async fn writes_need_the_token_and_a_refusal_stores_nothing() {
+    let dir = support::temp_dir("guard-token");
+    let cfg = GuardConfig {
+        token: Some(TOKEN.into()),
+        token_required_for_reads: false,
+        loopback: loopback(),
+    };
+    let (app, shared) = app(&dir, cfg).await;
+    for auth in [None, Some("wrong"), Some("s3cret-token-of-the-tes")] {
+        let (st, v) = send(&app, submit(auth)).await;
+        assert_eq!(st, StatusCode::UNAUTHORIZED, "{auth:?}");
+        assert_eq!(v["error"]["field"], "authorization", "{v}");
+    }
+    let r = app.clone().oneshot(submit(None)).await.unwrap();
+    assert_eq!(r.headers()["www-authenticate"], "Bearer");
+    assert_eq!(
+        shared.store.list(None, 10, 0).await.unwrap().1,
+        0,
+        "nothing stored"
+    );
+    let (st, v) = send(&app, submit(Some(TOKEN))).await;
+    assert_eq!(st, StatusCode::ACCEPTED, "{v}");
+    let id = v["id"].as_i64().unwrap();
+    // Reads stay open; cancel and delete are writes.
+    let (st, v) = send(&app, get(&format!("/campaigns/{id}"), None)).await;
+    assert_eq!(st, StatusCode::OK, "{v}");
+    let (st, _) = send(
+        &app,
+        post(&format!("/campaigns/{id}/cancel"), None)
+            .body(Body::empty())
+            .unwrap(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::UNAUTHORIZED);
+    let del = Request::delete(format!("/campaigns/{id}"))
+        .header("host", "127.0.0.1:8080")
+        .body(Body::empty())
+        .unwrap();
+    assert_eq!(send(&app, del).await.0, StatusCode::UNAUTHORIZED);
+    assert!(shared.store.exists(id).await.unwrap());
+}
+
+#[tokio::test]
+async fn reads_need_the_token_when_asked_except_healthz() {
+    let dir = support::temp_dir("guard-reads");
+    let cfg = GuardConfig {
+        token: Some(TOKEN.into()),
+        token_required_for_reads: true,
+        loopback: None,
+    };
+    let (app, _) = app(&dir, cfg).await;
+    let (st, v) = send(&app, get("/campaigns", None)).await;
+    assert_eq!(
+        (st, v["error"]["field"].as_str()),
+        (StatusCode::UNAUTHORIZED, Some("authorization"))
+    );
+    assert_eq!(send(&app, get("/campaigns", Some(TOKEN))).await.0, StatusCode::OK);
+    assert_eq!(send(&app, get("/healthz", None)).await.0, StatusCode::OK);
+}
+
+#[tokio::test]
+async fn cross_site_writes_and_foreign_hosts_are_refused() {
+    let dir = support::temp_dir("guard-csrf");
+    let cfg = GuardConfig {
+        token: None,
+        token_required_for_reads: false,
+        loopback: loopback(),
+    };
+    let (app, shared) = app(&dir, cfg).await;
+    // The attack of the issue: a form-encoded cancel from another site.
+    let id = shared
+        .store
+        .insert_campaign("test-wear", &serde_json::json!({}), 1.0)
+        .await
+        .unwrap();
+    let evil = post(&format!("/campaigns/{id}/cancel"), None)
+        .header("origin", "http://evil.example")
+        .header("content-type", "application/x-www-form-urlencoded")
+        .body(Body::from("x=1"))
+        .unwrap();
+    let (st, v) = send(&app, evil).await;
+    assert_eq!(
+        (st, v["error"]["field"].as_str()),
+        (StatusCode::FORBIDDEN, Some("origin"))
+    );
+    let fetch_meta = post(&format!("/campaigns/{id}/cancel"), None)
+        .header("sec-fetch-site", "cross-site")
+        .body(Body::empty())
+        .unwrap();
+    assert_eq!(send(&app, fetch_meta).await.0, StatusCode::FORBIDDEN);
+    let form = post(&format!("/campaigns/{id}/cancel"), None)
+        .header("content-type", "text/plain")
+        .body(Body::from("x"))
+        .unwrap();
+    let (st, v) = send(&app, form).await;
+    assert_eq!(
+        (st, v["error"]["field"].as_str()),
+        (StatusCode::UNSUPPORTED_MEDIA_TYPE, Some("content-type"))
+    );
+    let c = shared.store.get(id).await.unwrap().unwrap();
+    assert_eq!(c.status, railwear::store::Status::Queued, "not cancelled");
+    // Same-origin (the dashboard) is fine.
+    let same = post(&format!("/campaigns/{id}/cancel"), None)
+        .header("origin", "http://127.0.0.1:8080")
+        .body(Body::empty())
+        .unwrap();
+    assert_eq!(send(&app, same).await.0, StatusCode::OK);
+    // DNS rebinding: a loopback server answers only to its own host names and port.
+    for host in ["evil.example:8080", "127.0.0.1:9999", "localhost"] {
+        let r = Request::get("/campaigns")
+            .header("host", host)
+            .body(Body::empty())
+            .unwrap();
+        let (st, v) = send(&app, r).await;
+        assert_eq!(
+            (st, v["error"]["field"].as_str()),
+            (StatusCode::FORBIDDEN, Some("host")),
+            "{host}"
+        );
+    }
+    for host in ["localhost:8080", "127.0.0.1:8080", "[::1]:8080"] {
+        let r = Request::get("/healthz")
+            .header("host", host)
+            .body(Body::empty())
+            .unwrap();
+        assert_eq!(send(&app, r).await.0, StatusCode::OK, "{host}");
+    }
+}
+
+#[tokio::test]
+async fn analyses_beyond_the_cap_get_429() {
+    let dir = support::temp_dir("guard-cap");
+    let (app, _) = app(&dir, GuardConfig::default()).await;
+    let analysis = || {
+        Request::post("/analyses/geometry")
+            .header("content-type", "application/json")
+            .body(Body::from(
+                r#"{"wheel": "S1002", "rail": "UIC60-1:40", "y_max_mm": 1}"#,
+            ))
+            .unwrap()
+    };
+    let permits = railwear::http::analysis_permits();
+    let all = permits.available_permits() as u32;
+    assert!(all >= 1);
+    let held = permits.clone().acquire_many_owned(all).await.unwrap();
+    let (st, v) = send(&app, analysis()).await;
+    assert_eq!(st, StatusCode::TOO_MANY_REQUESTS, "{v}");
+    assert!(
+        v["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("already running")
+    );
+    drop(held);
+    let (st, v) = send(&app, analysis()).await;
+    assert_eq!(st, StatusCode::OK, "{v}");
+}
+
+#[test]
+fn a_non_loopback_server_without_a_token_refuses_to_start() {
+    let dir = support::temp_dir("guard-refuse");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_railwear"))
+        .args(["serve", "--bind", "0.0.0.0:0", "--db"])
+        .arg(dir.join("db.sqlite"))
+        .env_remove("RAILWEAR_TOKEN")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("refusing to listen on 0.0.0.0:0") && err.contains("--token-file"),
+        "{err}"
+    );
+    let empty = dir.join("token");
+    std::fs::write(&empty, "\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_railwear"))
+        .args(["serve", "--bind", "0.0.0.0:0", "--token-file"])
+        .arg(&empty)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--token-file: the token is empty"));
+}
