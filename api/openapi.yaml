@@ -270,8 +270,14 @@ paths:
         '503':
           $ref: '#/components/responses/StoreFailure'
     get:
-      summary: List campaigns, newest first.
+      summary: List campaigns, newest first (without their specs unless spec=true).
       parameters:
+        - name: spec
+          in: query
+          description: Include each campaign's spec (then at most 20 a page, and limit defaults to 20); default false.
+          schema:
+            type: boolean
+            default: false
         - name: status
           in: query
           schema:
@@ -654,7 +660,7 @@ components:
           enum: [queued]
     Campaign:
       type: object
-      required: [id, runner, spec, status, total_distance_m, distance_done_m, progress, run_seconds, created_at, attempts, cancel_requested]
+      required: [id, runner, status, total_distance_m, distance_done_m, progress, run_seconds, created_at, attempts, cancel_requested]
       properties:
         id:
           type: integer
@@ -662,7 +668,7 @@ components:
           type: string
         spec:
           type: object
-          description: The normalised spec (defaults filled in).
+          description: The normalised spec (defaults filled in); in lists only with spec=true.
         status:
           $ref: '#/components/schemas/Status'
         total_distance_m:

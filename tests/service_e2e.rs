@@ -106,6 +106,12 @@ async fn submit_follow_sse_and_read_history_and_profiles() {
     let list = get_json(&c, &srv.url("/campaigns?status=succeeded")).await;
     assert_eq!(list["total"], 1);
     assert_eq!(list["campaigns"][0]["id"], id);
+    assert!(
+        list["campaigns"][0].get("spec").is_none(),
+        "no specs in a list by default"
+    );
+    let with = get_json(&c, &srv.url("/campaigns?status=succeeded&spec=true")).await;
+    assert_eq!(with["campaigns"][0]["spec"]["wheel"], "S1002");
     let metrics = get_text(&c, &srv.url("/metrics")).await;
     assert!(metrics.contains("railwear_completed 1"), "{metrics}");
     assert!(metrics.contains("railwear_step_seconds_count 5"), "{metrics}");

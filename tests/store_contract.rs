@@ -22,11 +22,21 @@ fn step(k: u32) -> StepRecord {
         step: k,
         distance_m: 10.0 * k as f64,
         metrics: format!("{{\"step\":{k},\"x\":0.30000000000000004}}"),
-        profiles: format!("{{\"left\":{{\"k\":{k}}}}}"),
+        profiles: vec![
+            ("left".into(), format!("{{\"k\":{k},\"notes\":[\"n\"]}}")),
+            ("rail".into(), RAIL.into()),
+        ],
         wear_distribution: "{}".into(),
         checkpoint: format!("{{\"after\":{k},\"x\":0.1}}"),
         step_seconds: 0.5,
     }
+}
+
+/// An unchanged profile: stored once however many steps name it.
+const RAIL: &str = "{\"kind\":\"rail\",\"points\":[[0.0,0.1],[1.0,0.30000000000000004]]}";
+
+fn profiles(k: u32) -> String {
+    railwear::store::profiles_object(&step(k).profiles)
 }
 
 fn lease(owner: &str, attempt: i64) -> Lease {
@@ -92,10 +102,25 @@ async fn contract(s: Store) {
     let marks = s.steps_since(a, Some(0)).await.unwrap();
     assert_eq!((marks.len(), marks[0].step, marks[0].distance_m), (1, 1, 10.0));
     let p = s.step_profiles(a, None).await.unwrap().unwrap();
-    assert_eq!((p.step, p.profiles.as_str()), (1, step(1).profiles.as_str()));
+    assert_eq!((p.step, p.profiles.clone()), (1, profiles(1)));
+    assert!(
+        p.profiles.starts_with("{\"left\":{\"k\":1,") && p.profiles.ends_with("]]}}"),
+        "{}",
+        p.profiles
+    );
     assert_eq!(
         s.step_profiles(a, Some(0)).await.unwrap().unwrap().profiles,
-        step(0).profiles
+        profiles(0)
+    );
+    // Each distinct profile text is stored once: two lefts, one rail.
+    let u = s.storage(a).await.unwrap();
+    let left_bytes: usize = (0..2).map(|k| step(k).profiles[0].1.len()).sum();
+    assert_eq!(u.profile_bytes as usize, left_bytes + RAIL.len(), "{u:?}");
+    assert_eq!(u.steps, 2);
+    assert_eq!(
+        u.checkpoint_bytes as usize,
+        step(1).checkpoint.len(),
+        "only the last checkpoint"
     );
     assert!(s.step_profiles(a, Some(7)).await.unwrap().is_none());
     assert_eq!(s.heartbeat(a, &lease("w2", 1), 60.0).await.unwrap(), None);
@@ -140,6 +165,10 @@ async fn contract(s: Store) {
     assert_eq!(s.recover_expired(3).await.unwrap(), 1);
     let c = s.get(a).await.unwrap().unwrap();
     assert_eq!(c.status, Status::Failed);
+    assert_eq!(
+        s.step_profiles(a, Some(2)).await.unwrap().unwrap().profiles,
+        profiles(2)
+    );
     let err = c.error.unwrap();
     assert!(
         err.contains("stopped 3 times") && err.contains("4 attempt(s)"),
@@ -163,12 +192,23 @@ async fn contract(s: Store) {
     assert!(s.get(a).await.unwrap().is_none());
     assert!(!s.exists(a).await.unwrap());
     assert!(s.history_all(a).await.unwrap().is_empty());
+    assert_eq!(
+        s.storage(a).await.unwrap(),
+        Default::default(),
+        "profiles deleted too"
+    );
     assert_eq!(s.delete(a).await.unwrap(), DeleteOutcome::NotFound);
     let (list, total) = s.list(Some(Status::Cancelled), 10, 0).await.unwrap();
     assert_eq!(total, 2);
     assert_eq!(list[0].id, q, "newest first");
     let (page, total) = s.list(None, 1, 1).await.unwrap();
     assert_eq!((page.len(), total), (1, 3));
+    let (summaries, _) = s.list_page(None, 10, 0, false).await.unwrap();
+    assert!(summaries.iter().all(|c| c.spec.is_null()), "specs not read");
+    let (full, _) = s.list_page(None, 10, 0, true).await.unwrap();
+    let ids = |v: &[railwear::store::Campaign]| v.iter().map(|c| c.id).collect::<Vec<_>>();
+    assert_eq!(ids(&summaries), ids(&full));
+    assert!(full.iter().all(|c| c.spec.is_object()));
     let counts = s.counts().await.unwrap();
     assert_eq!(counts.iter().find(|(x, _)| *x == Status::Queued).unwrap().1, 1);
 
@@ -305,6 +345,10 @@ async fn sqlite_database_of_the_previous_schema_migrates_forward() {
     assert_eq!(
         s.history_all(1).await.unwrap(),
         vec!["{\"step\":0,\"v\":0.1}", "{\"step\":1,\"v\":0.1}"]
+    );
+    assert_eq!(
+        s.step_profiles(1, Some(0)).await.unwrap().unwrap().profiles,
+        "{\"left\":{}}"
     );
     // The running campaign of the old schema, its lease expired, resumes from its checkpoint.
     let c = s.claim("test-wear", "new", 60.0, 3).await.unwrap().unwrap();

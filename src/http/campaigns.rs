@@ -2,7 +2,8 @@
 //!
 //! - `POST /campaigns` — body: a campaign spec (JSON object, validated by the runner) →
 //!   202 `{"id", "status": "queued"}` with `Location: /campaigns/{id}`; 422 names the bad field.
-//! - `GET /campaigns?status=&limit=&offset=` — newest first, `{"campaigns", "total", "limit", "offset"}`.
+//! - `GET /campaigns?status=&limit=&offset=&spec=` — newest first, `{"campaigns", "total", "limit",
+//!   "offset"}`; the specs (up to 4 MiB each) only with `spec=true`, at most 20 a page.
 //! - `GET /campaigns/{id}` — the [`Campaign`](crate::store::Campaign) (spec, status, progress, ETA, error).
 //! - `GET /campaigns/{id}/history` — `{"id", "steps": [metrics of step 0, 1, …]}`, verbatim as stored,
 //!   streamed from the database in pages of [`HISTORY_PAGE`] steps (memory bounded for any length).
@@ -36,6 +37,9 @@ use crate::worker::{CampaignEvent, Download};
 
 /// Largest page of `GET /campaigns`.
 pub const MAX_PAGE: i64 = 500;
+
+/// Largest page of `GET /campaigns?spec=true` (a spec may be up to 4 MiB).
+pub const MAX_PAGE_WITH_SPEC: i64 = 20;
 
 /// Routes of the campaign queue.
 pub fn router() -> Router<AppState> {
@@ -134,11 +138,21 @@ async fn list(
     let mut status = None;
     let mut limit = 50i64;
     let mut offset = 0i64;
-    for (k, v) in query_pairs(q, &["status", "limit", "offset"])? {
+    let mut with_spec = false;
+    let mut limit_given = false;
+    for (k, v) in query_pairs(q, &["status", "limit", "offset", "spec"])? {
         let bad = |m: String| ApiError::new(StatusCode::BAD_REQUEST, k.clone(), m);
         match k.as_str() {
             "status" => status = Some(v.parse::<Status>().map_err(bad)?),
+            "spec" => {
+                with_spec = match v.as_str() {
+                    "true" => true,
+                    "false" => false,
+                    _ => return Err(bad(format!("must be true or false, got '{v}'"))),
+                }
+            }
             "limit" => {
+                limit_given = true;
                 limit = v
                     .parse::<i64>()
                     .ok()
@@ -154,7 +168,21 @@ async fn list(
             }
         }
     }
-    let (campaigns, total) = st.shared.store.list(status, limit, offset).await?;
+    if with_spec && !limit_given {
+        limit = limit.min(MAX_PAGE_WITH_SPEC);
+    }
+    if with_spec && limit > MAX_PAGE_WITH_SPEC {
+        return Err(ApiError::new(
+            StatusCode::BAD_REQUEST,
+            "limit",
+            format!("with spec=true, at most {MAX_PAGE_WITH_SPEC} campaigns a page, got {limit}"),
+        ));
+    }
+    let (campaigns, total) = st
+        .shared
+        .store
+        .list_page(status, limit, offset, with_spec)
+        .await?;
     Ok(Json(
         json!({"campaigns": campaigns, "total": total, "limit": limit, "offset": offset}),
     ))

@@ -95,7 +95,8 @@ pub struct Campaign {
     pub id: i64,
     /// Runner that validated the spec.
     pub runner: String,
-    /// Normalised spec (JSON).
+    /// Normalised spec (JSON); null (and left out of the JSON) in lists that did not ask for it.
+    #[serde(skip_serializing_if = "serde_json::Value::is_null")]
     pub spec: serde_json::Value,
     /// Status.
     pub status: Status,
@@ -164,14 +165,54 @@ pub struct StepRecord {
     pub distance_m: f64,
     /// History entry, JSON text.
     pub metrics: String,
-    /// Profiles object `{"name": Profile}`, JSON text.
-    pub profiles: String,
+    /// The profiles, in order: (name, profile JSON text). Each distinct text is stored once per
+    /// campaign; reads give back `{"name": profile, …}` byte for byte ([`profiles_object`]).
+    pub profiles: Vec<(String, String)>,
     /// Wear distribution, JSON text.
     pub wear_distribution: String,
     /// Checkpoint, JSON text.
     pub checkpoint: String,
     /// Computing time of this step, s.
     pub step_seconds: f64,
+}
+
+/// `{"name": profile, …}` from (name, profile JSON text) pairs, in order (the text a step's
+/// profiles are served as).
+pub fn profiles_object(entries: &[(String, String)]) -> String {
+    let mut out = String::from("{");
+    for (i, (name, body)) in entries.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        out.push_str(&serde_json::to_string(name).unwrap_or_else(|_| "\"\"".into()));
+        out.push(':');
+        out.push_str(body);
+    }
+    out.push('}');
+    out
+}
+
+/// Hex SHA-256 of a profile's JSON text (its key in `profile_blobs`).
+pub(crate) fn content_hash(body: &str) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(body.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Bytes a campaign takes in the store (JSON text lengths): step rows, distinct profiles,
+/// checkpoint; and the number of steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StorageUse {
+    /// Committed steps.
+    pub steps: i64,
+    /// Metrics and wear distributions of every step row (and legacy inline profiles).
+    pub step_bytes: i64,
+    /// Distinct profiles (each stored once).
+    pub profile_bytes: i64,
+    /// The one checkpoint kept (the last).
+    pub checkpoint_bytes: i64,
 }
 
 /// A stored step's profiles.
@@ -214,6 +255,10 @@ pub enum DeleteOutcome {
 /// Campaign columns the API shows, in [`CampaignRow`] order.
 pub(crate) const CAMPAIGN_COLUMNS: &str = "id, runner, spec, status, total_distance_m, distance_done_m, last_step, eta_s, \
      run_seconds, created_at, started_at, finished_at, error, attempts, cancel_requested";
+
+/// [`CAMPAIGN_COLUMNS`] without the spec (lists that do not ask for it never read it).
+pub(crate) const SUMMARY_COLUMNS: &str = "id, runner, 'null' AS spec, status, total_distance_m, distance_done_m, \
+     last_step, eta_s, run_seconds, created_at, started_at, finished_at, error, attempts, cancel_requested";
 
 /// A campaign row as stored (see [`Campaign`]).
 #[derive(Debug, sqlx::FromRow)]
@@ -301,12 +346,14 @@ pub trait Backend: Send + Sync {
     ) -> impl Future<Output = Result<i64, StoreError>> + Send;
     /// One campaign.
     fn get(&self, id: i64) -> impl Future<Output = Result<Option<Campaign>, StoreError>> + Send;
-    /// A page of campaigns, newest first, optionally of one status, and the total count.
+    /// A page of campaigns, newest first, optionally of one status, and the total count; specs
+    /// are read only `with_spec` (else null).
     fn list(
         &self,
         status: Option<Status>,
         limit: i64,
         offset: i64,
+        with_spec: bool,
     ) -> impl Future<Output = Result<(Vec<Campaign>, i64), StoreError>> + Send;
     /// Whether campaign `id` exists.
     fn exists(&self, id: i64) -> impl Future<Output = Result<bool, StoreError>> + Send;
@@ -376,6 +423,8 @@ pub trait Backend: Send + Sync {
     /// `max_attempts`-th lost lease fails them (naming the attempts), others are re-queued.
     /// Returns how many were touched.
     fn recover_expired(&self, max_attempts: i64) -> impl Future<Output = Result<u64, StoreError>> + Send;
+    /// What campaign `id` takes in the store.
+    fn storage(&self, id: i64) -> impl Future<Output = Result<StorageUse, StoreError>> + Send;
     /// Number of campaigns in each status.
     fn counts(&self) -> impl Future<Output = Result<Vec<(Status, i64)>, StoreError>> + Send;
     /// Whether the database answers.
@@ -483,14 +532,24 @@ impl Store {
     pub async fn get(&self, id: i64) -> Result<Option<Campaign>, StoreError> {
         dispatch!(self, s => s.get(id).await)
     }
-    /// See [`Backend::list`].
+    /// See [`Backend::list`] (with the specs).
     pub async fn list(
         &self,
         status: Option<Status>,
         limit: i64,
         offset: i64,
     ) -> Result<(Vec<Campaign>, i64), StoreError> {
-        dispatch!(self, s => s.list(status, limit, offset).await)
+        dispatch!(self, s => s.list(status, limit, offset, true).await)
+    }
+    /// See [`Backend::list`].
+    pub async fn list_page(
+        &self,
+        status: Option<Status>,
+        limit: i64,
+        offset: i64,
+        with_spec: bool,
+    ) -> Result<(Vec<Campaign>, i64), StoreError> {
+        dispatch!(self, s => s.list(status, limit, offset, with_spec).await)
     }
     /// See [`Backend::exists`].
     pub async fn exists(&self, id: i64) -> Result<bool, StoreError> {
@@ -566,6 +625,10 @@ impl Store {
     /// See [`Backend::recover_expired`].
     pub async fn recover_expired(&self, max_attempts: i64) -> Result<u64, StoreError> {
         dispatch!(self, s => s.recover_expired(max_attempts).await)
+    }
+    /// See [`Backend::storage`].
+    pub async fn storage(&self, id: i64) -> Result<StorageUse, StoreError> {
+        dispatch!(self, s => s.storage(id).await)
     }
     /// See [`Backend::counts`].
     pub async fn counts(&self) -> Result<Vec<(Status, i64)>, StoreError> {

@@ -19,8 +19,9 @@ use std::time::Duration;
 use sqlx::postgres::{PgListener, PgPool, PgPoolOptions};
 
 use super::{
-    Backend, CAMPAIGN_COLUMNS, Campaign, CampaignRow, CancelOutcome, Claimed, DeleteOutcome, Lease, Status,
-    StepMark, StepProfiles, StepRecord, StoreError, attempts_error, counts_from,
+    Backend, CAMPAIGN_COLUMNS, Campaign, CampaignRow, CancelOutcome, Claimed, DeleteOutcome, Lease,
+    SUMMARY_COLUMNS, Status, StepMark, StepProfiles, StepRecord, StorageUse, StoreError, attempts_error,
+    content_hash, counts_from, profiles_object,
 };
 
 /// Channel notified on submission and release (payload: runner name).
@@ -112,10 +113,16 @@ impl Backend for PgStore {
         status: Option<Status>,
         limit: i64,
         offset: i64,
+        with_spec: bool,
     ) -> Result<(Vec<Campaign>, i64), StoreError> {
         let st = status.map(|s| s.as_str().to_string());
+        let columns = if with_spec {
+            CAMPAIGN_COLUMNS
+        } else {
+            SUMMARY_COLUMNS
+        };
         let rows: Vec<CampaignRow> = sqlx::query_as(sql(format!(
-            "SELECT {CAMPAIGN_COLUMNS} FROM campaigns WHERE ($1::text IS NULL OR status = $1) \
+            "SELECT {columns} FROM campaigns WHERE ($1::text IS NULL OR status = $1) \
              ORDER BY id DESC LIMIT $2 OFFSET $3"
         )))
         .bind(st.clone())
@@ -167,14 +174,28 @@ impl Backend for PgStore {
     }
 
     async fn step_profiles(&self, id: i64, step: Option<i64>) -> Result<Option<StepProfiles>, StoreError> {
-        Ok(sqlx::query_as(
+        let r: Option<StepProfiles> = sqlx::query_as(
             "SELECT step, distance_m, profiles, wear_distribution FROM steps \
              WHERE campaign_id = $1 AND ($2::bigint IS NULL OR step = $2) ORDER BY step DESC LIMIT 1",
         )
         .bind(id)
         .bind(step)
         .fetch_optional(&self.pool)
-        .await?)
+        .await?;
+        let Some(mut r) = r else { return Ok(None) };
+        if r.profiles.is_empty() {
+            let refs: Vec<(String, String)> = sqlx::query_as(
+                "SELECT r.name, b.body FROM step_profile_refs r JOIN profile_blobs b \
+                 ON b.campaign_id = r.campaign_id AND b.sha256 = r.sha256 \
+                 WHERE r.campaign_id = $1 AND r.step = $2 ORDER BY r.ord",
+            )
+            .bind(id)
+            .bind(r.step)
+            .fetch_all(&self.pool)
+            .await?;
+            r.profiles = profiles_object(&refs);
+        }
+        Ok(Some(r))
     }
 
     async fn request_cancel(&self, id: i64) -> Result<CancelOutcome, StoreError> {
@@ -235,10 +256,14 @@ impl Backend for PgStore {
         if s == "running" {
             return Ok(DeleteOutcome::Running);
         }
-        sqlx::query("DELETE FROM steps WHERE campaign_id = $1")
+        for table in ["step_profile_refs", "profile_blobs", "steps"] {
+            sqlx::query(sqlx::AssertSqlSafe(format!(
+                "DELETE FROM {table} WHERE campaign_id = $1"
+            )))
             .bind(id)
             .execute(&mut *tx)
             .await?;
+        }
         sqlx::query("DELETE FROM campaigns WHERE id = $1")
             .bind(id)
             .execute(&mut *tx)
@@ -326,18 +351,47 @@ impl Backend for PgStore {
         }
         sqlx::query(sql(
             "INSERT INTO steps (campaign_id, step, distance_m, metrics, profiles, wear_distribution, \
-                 step_seconds, committed_at) VALUES ($1, $2, $3, $4, $5, $6, $7, {NOW})"
+                 step_seconds, committed_at) VALUES ($1, $2, $3, $4, '', $5, $6, {NOW})"
                 .into(),
         ))
         .bind(id)
         .bind(s.step as i64)
         .bind(s.distance_m)
         .bind(&s.metrics)
-        .bind(&s.profiles)
         .bind(&s.wear_distribution)
         .bind(s.step_seconds)
         .execute(&mut *tx)
         .await?;
+        for (ord, (name, body)) in s.profiles.iter().enumerate() {
+            let hash = content_hash(body);
+            let known: Option<i32> =
+                sqlx::query_scalar("SELECT 1 FROM profile_blobs WHERE campaign_id = $1 AND sha256 = $2")
+                    .bind(id)
+                    .bind(&hash)
+                    .fetch_optional(&mut *tx)
+                    .await?;
+            if known.is_none() {
+                sqlx::query(
+                    "INSERT INTO profile_blobs (campaign_id, sha256, body) VALUES ($1, $2, $3) \
+                     ON CONFLICT DO NOTHING",
+                )
+                .bind(id)
+                .bind(&hash)
+                .bind(body)
+                .execute(&mut *tx)
+                .await?;
+            }
+            sqlx::query(
+                "INSERT INTO step_profile_refs (campaign_id, step, ord, name, sha256) VALUES ($1, $2, $3, $4, $5)",
+            )
+            .bind(id)
+            .bind(s.step as i64)
+            .bind(ord as i32)
+            .bind(name)
+            .bind(&hash)
+            .execute(&mut *tx)
+            .await?;
+        }
         sqlx::query("SELECT pg_notify($1, $2)")
             .bind(EVENTS_CHANNEL)
             .bind(id.to_string())
@@ -447,6 +501,34 @@ impl Backend for PgStore {
         }
         tx.commit().await?;
         Ok(touched)
+    }
+
+    async fn storage(&self, id: i64) -> Result<StorageUse, StoreError> {
+        let (steps, step_bytes): (i64, i64) = sqlx::query_as(
+            "SELECT count(*), coalesce(sum(length(metrics) + length(profiles) + length(wear_distribution)), 0)::bigint \
+             FROM steps WHERE campaign_id = $1",
+        )
+        .bind(id)
+        .fetch_one(&self.pool)
+        .await?;
+        let profile_bytes: i64 = sqlx::query_scalar(
+            "SELECT coalesce(sum(length(body)), 0)::bigint FROM profile_blobs WHERE campaign_id = $1",
+        )
+        .bind(id)
+        .fetch_one(&self.pool)
+        .await?;
+        let checkpoint_bytes: i64 =
+            sqlx::query_scalar("SELECT coalesce(length(checkpoint), 0)::bigint FROM campaigns WHERE id = $1")
+                .bind(id)
+                .fetch_optional(&self.pool)
+                .await?
+                .unwrap_or(0);
+        Ok(StorageUse {
+            steps,
+            step_bytes,
+            profile_bytes,
+            checkpoint_bytes,
+        })
     }
 
     async fn counts(&self) -> Result<Vec<(Status, i64)>, StoreError> {

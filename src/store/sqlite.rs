@@ -11,8 +11,9 @@ use sqlx::sqlite::{
 };
 
 use super::{
-    Backend, CAMPAIGN_COLUMNS, Campaign, CampaignRow, CancelOutcome, Claimed, DeleteOutcome, Lease, Status,
-    StepMark, StepProfiles, StepRecord, StoreError, attempts_error, counts_from, now_s,
+    Backend, CAMPAIGN_COLUMNS, Campaign, CampaignRow, CancelOutcome, Claimed, DeleteOutcome, Lease,
+    SUMMARY_COLUMNS, Status, StepMark, StepProfiles, StepRecord, StorageUse, StoreError, attempts_error,
+    content_hash, counts_from, now_s, profiles_object,
 };
 
 /// The SQLite store: writer and reader pools on one file.
@@ -79,10 +80,16 @@ impl Backend for SqliteStore {
         status: Option<Status>,
         limit: i64,
         offset: i64,
+        with_spec: bool,
     ) -> Result<(Vec<Campaign>, i64), StoreError> {
         let st = status.map(|s| s.as_str().to_string());
+        let columns = if with_spec {
+            CAMPAIGN_COLUMNS
+        } else {
+            SUMMARY_COLUMNS
+        };
         let sql = sqlx::AssertSqlSafe(format!(
-            "SELECT {CAMPAIGN_COLUMNS} FROM campaigns WHERE (?1 IS NULL OR status = ?1) \
+            "SELECT {columns} FROM campaigns WHERE (?1 IS NULL OR status = ?1) \
              ORDER BY id DESC LIMIT ?2 OFFSET ?3"
         ));
         let rows: Vec<CampaignRow> = sqlx::query_as(sql)
@@ -135,14 +142,28 @@ impl Backend for SqliteStore {
     }
 
     async fn step_profiles(&self, id: i64, step: Option<i64>) -> Result<Option<StepProfiles>, StoreError> {
-        Ok(sqlx::query_as(
+        let r: Option<StepProfiles> = sqlx::query_as(
             "SELECT step, distance_m, profiles, wear_distribution FROM steps \
              WHERE campaign_id = ?1 AND (?2 IS NULL OR step = ?2) ORDER BY step DESC LIMIT 1",
         )
         .bind(id)
         .bind(step)
         .fetch_optional(&self.reader)
-        .await?)
+        .await?;
+        let Some(mut r) = r else { return Ok(None) };
+        if r.profiles.is_empty() {
+            let refs: Vec<(String, String)> = sqlx::query_as(
+                "SELECT r.name, b.body FROM step_profile_refs r JOIN profile_blobs b \
+                 ON b.campaign_id = r.campaign_id AND b.sha256 = r.sha256 \
+                 WHERE r.campaign_id = ?1 AND r.step = ?2 ORDER BY r.ord",
+            )
+            .bind(id)
+            .bind(r.step)
+            .fetch_all(&self.reader)
+            .await?;
+            r.profiles = profiles_object(&refs);
+        }
+        Ok(Some(r))
     }
 
     async fn request_cancel(&self, id: i64) -> Result<CancelOutcome, StoreError> {
@@ -188,10 +209,14 @@ impl Backend for SqliteStore {
         if s == "running" {
             return Ok(DeleteOutcome::Running);
         }
-        sqlx::query("DELETE FROM steps WHERE campaign_id = ?")
+        for table in ["step_profile_refs", "profile_blobs", "steps"] {
+            sqlx::query(sqlx::AssertSqlSafe(format!(
+                "DELETE FROM {table} WHERE campaign_id = ?"
+            )))
             .bind(id)
             .execute(&mut *tx)
             .await?;
+        }
         sqlx::query("DELETE FROM campaigns WHERE id = ?")
             .bind(id)
             .execute(&mut *tx)
@@ -278,18 +303,44 @@ impl Backend for SqliteStore {
         }
         sqlx::query(
             "INSERT INTO steps (campaign_id, step, distance_m, metrics, profiles, wear_distribution, \
-                 step_seconds, committed_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                 step_seconds, committed_at) VALUES (?, ?, ?, ?, '', ?, ?, ?)",
         )
         .bind(id)
         .bind(s.step as i64)
         .bind(s.distance_m)
         .bind(s.metrics.clone())
-        .bind(s.profiles.clone())
         .bind(s.wear_distribution.clone())
         .bind(s.step_seconds)
         .bind(now)
         .execute(&mut *tx)
         .await?;
+        for (ord, (name, body)) in s.profiles.iter().enumerate() {
+            let hash = content_hash(body);
+            let known: Option<i64> =
+                sqlx::query_scalar("SELECT 1 FROM profile_blobs WHERE campaign_id = ? AND sha256 = ?")
+                    .bind(id)
+                    .bind(hash.clone())
+                    .fetch_optional(&mut *tx)
+                    .await?;
+            if known.is_none() {
+                sqlx::query("INSERT INTO profile_blobs (campaign_id, sha256, body) VALUES (?, ?, ?)")
+                    .bind(id)
+                    .bind(hash.clone())
+                    .bind(body.clone())
+                    .execute(&mut *tx)
+                    .await?;
+            }
+            sqlx::query(
+                "INSERT INTO step_profile_refs (campaign_id, step, ord, name, sha256) VALUES (?, ?, ?, ?, ?)",
+            )
+            .bind(id)
+            .bind(s.step as i64)
+            .bind(ord as i64)
+            .bind(name.clone())
+            .bind(hash)
+            .execute(&mut *tx)
+            .await?;
+        }
         tx.commit().await?;
         Ok(true)
     }
@@ -372,6 +423,34 @@ impl Backend for SqliteStore {
         .await?;
         tx.commit().await?;
         Ok(a.rows_affected() + failing.len() as u64 + c.rows_affected())
+    }
+
+    async fn storage(&self, id: i64) -> Result<StorageUse, StoreError> {
+        let (steps, step_bytes): (i64, i64) = sqlx::query_as(
+            "SELECT count(*), coalesce(sum(length(metrics) + length(profiles) + length(wear_distribution)), 0) \
+             FROM steps WHERE campaign_id = ?",
+        )
+        .bind(id)
+        .fetch_one(&self.reader)
+        .await?;
+        let profile_bytes: i64 = sqlx::query_scalar(
+            "SELECT coalesce(sum(length(body)), 0) FROM profile_blobs WHERE campaign_id = ?",
+        )
+        .bind(id)
+        .fetch_one(&self.reader)
+        .await?;
+        let checkpoint_bytes: i64 =
+            sqlx::query_scalar("SELECT coalesce(length(checkpoint), 0) FROM campaigns WHERE id = ?")
+                .bind(id)
+                .fetch_optional(&self.reader)
+                .await?
+                .unwrap_or(0);
+        Ok(StorageUse {
+            steps,
+            step_bytes,
+            profile_bytes,
+            checkpoint_bytes,
+        })
     }
 
     async fn counts(&self) -> Result<Vec<(Status, i64)>, StoreError> {

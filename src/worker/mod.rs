@@ -425,16 +425,11 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
 }
 
 fn step_record(out: &StepOutput, secs: f64) -> Result<StepRecord, serde_json::Error> {
-    let mut profiles = String::from("{");
-    for (i, (name, p)) in out.profiles.iter().enumerate() {
-        if i > 0 {
-            profiles.push(',');
-        }
-        profiles.push_str(&serde_json::to_string(name)?);
-        profiles.push(':');
-        profiles.push_str(&serde_json::to_string(p)?);
-    }
-    profiles.push('}');
+    let profiles = out
+        .profiles
+        .iter()
+        .map(|(name, p)| Ok((name.clone(), serde_json::to_string(p)?)))
+        .collect::<Result<Vec<_>, serde_json::Error>>()?;
     Ok(StepRecord {
         step: out.step,
         distance_m: out.distance_m,
