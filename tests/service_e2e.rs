@@ -267,3 +267,23 @@ async fn restart_reads_the_same_results() {
         assert_eq!(&get_text(&c, &srv2.url(p)).await, b, "{p}");
     }
 }
+
+#[tokio::test]
+async fn a_history_longer_than_one_page_is_streamed_whole() {
+    let dir = temp_dir("e2e-long-history");
+    let srv = Server::start(&dir.join("db.sqlite"), &["--workers", "1"]);
+    let c = reqwest::Client::new();
+    // 301 entries: more than one page of railwear::http::campaigns::HISTORY_PAGE (256).
+    let id = submit(&c, &srv.base, &json!({"steps": 300, "wear_per_step_mm": 0.001})).await;
+    let v = wait_end(&c, &srv.base, id, T).await;
+    assert_eq!(v["status"], "succeeded", "{v}");
+    const { assert!(railwear::http::campaigns::HISTORY_PAGE < 301) };
+    let text = get_text(&c, &srv.url(&format!("/campaigns/{id}/history"))).await;
+    let h: serde_json::Value = serde_json::from_str(&text).expect("one JSON document");
+    let steps = h["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 301);
+    for (k, e) in steps.iter().enumerate() {
+        assert_eq!(e["step"], k as i64);
+    }
+    assert_eq!(h["id"], id);
+}

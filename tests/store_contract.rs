@@ -22,10 +22,7 @@ fn step(k: u32) -> StepRecord {
         step: k,
         distance_m: 10.0 * k as f64,
         metrics: format!("{{\"step\":{k},\"x\":0.30000000000000004}}"),
-        profiles: vec![
-            ("left".into(), format!("{{\"k\":{k},\"notes\":[\"n\"]}}")),
-            ("rail".into(), RAIL.into()),
-        ],
+        profiles: vec![("left".into(), left(k)), ("rail".into(), RAIL.into())],
         wear_distribution: "{}".into(),
         checkpoint: format!("{{\"after\":{k},\"x\":0.1}}"),
         step_seconds: 0.5,
@@ -34,6 +31,15 @@ fn step(k: u32) -> StepRecord {
 
 /// An unchanged profile: stored once however many steps name it.
 const RAIL: &str = "{\"kind\":\"rail\",\"points\":[[0.0,0.1],[1.0,0.30000000000000004]]}";
+
+/// A worn profile whose notes grow by one per step (stored once, not once per step).
+fn left(k: u32) -> String {
+    let notes: Vec<String> = (0..=k).map(|i| format!("worn at step {i}")).collect();
+    format!(
+        "{{\"k\":{k},\"notes\":{},\"points\":[[0.0,{k}.5]]}}",
+        serde_json::to_string(&notes).unwrap()
+    )
+}
 
 fn profiles(k: u32) -> String {
     railwear::store::profiles_object(&step(k).profiles)
@@ -104,7 +110,8 @@ async fn contract(s: Store) {
     let p = s.step_profiles(a, None).await.unwrap().unwrap();
     assert_eq!((p.step, p.profiles.clone()), (1, profiles(1)));
     assert!(
-        p.profiles.starts_with("{\"left\":{\"k\":1,") && p.profiles.ends_with("]]}}"),
+        p.profiles
+            .starts_with("{\"left\":{\"k\":1,\"notes\":[\"worn at step 0\",\"worn at step 1\"]"),
         "{}",
         p.profiles
     );
@@ -114,8 +121,15 @@ async fn contract(s: Store) {
     );
     // Each distinct profile text is stored once: two lefts, one rail.
     let u = s.storage(a).await.unwrap();
-    let left_bytes: usize = (0..2).map(|k| step(k).profiles[0].1.len()).sum();
+    let left_bytes: usize = (0..2)
+        .map(|k| railwear::store::notes::split(&left(k)).unwrap().0.len())
+        .sum();
     assert_eq!(u.profile_bytes as usize, left_bytes + RAIL.len(), "{u:?}");
+    assert_eq!(
+        u.notes_bytes as usize,
+        2 * "worn at step 0".len(),
+        "each note once: {u:?}"
+    );
     assert_eq!(u.steps, 2);
     assert_eq!(
         u.checkpoint_bytes as usize,

@@ -202,47 +202,52 @@ async fn history(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&path_param(id)?)?;
-    if !st.shared.store.exists(id).await? {
+    // The first page answers alone when it is the only one (most campaigns); the existence of
+    // the campaign is asked only when it has no step.
+    let first = st.shared.store.history(id, None, HISTORY_PAGE).await?;
+    if first.is_empty() && !st.shared.store.exists(id).await? {
         return Err(not_found(id));
     }
+    let head = format!("{{\"id\":{id},\"steps\":[{}", first.join(","));
+    if (first.len() as i64) < HISTORY_PAGE {
+        return Ok(json_text(StatusCode::OK, format!("{head}]}}")));
+    }
+    // Longer histories are streamed page by page (memory bounded whatever their length).
+    // Steps are contiguous from 0, so the page after step k starts at k + 1.
     let store = st.shared.store.clone();
-    // (after, first entry still to write, finished)
-    let pages = futures_util::stream::unfold((None::<i64>, true, false), move |(after, first, done)| {
+    let rest = futures_util::stream::unfold((first.len() as i64 - 1, false), move |(after, done)| {
         let store = store.clone();
         async move {
             if done {
                 return None;
             }
-            let page = match store.history(id, after, HISTORY_PAGE).await {
+            let page = match store.history(id, Some(after), HISTORY_PAGE).await {
                 Ok(p) => p,
                 Err(e) => {
                     tracing::error!("history of campaign {id}: {e}");
-                    return Some((Err(std::io::Error::other(e.to_string())), (after, first, true)));
+                    return Some((Err(std::io::Error::other(e.to_string())), (after, true)));
                 }
             };
             let mut chunk = String::new();
-            if first {
-                chunk.push_str(&format!("{{\"id\":{id},\"steps\":["));
-            }
-            for (i, m) in page.iter().enumerate() {
-                if !(first && i == 0) {
-                    chunk.push(',');
-                }
+            for m in &page {
+                chunk.push(',');
                 chunk.push_str(m);
             }
             let last = (page.len() as i64) < HISTORY_PAGE;
             if last {
                 chunk.push_str("]}");
             }
-            let next = after.map_or(page.len() as i64 - 1, |a| a + page.len() as i64);
-            let first = first && page.is_empty();
-            Some((Ok(axum::body::Bytes::from(chunk)), (Some(next), first, last)))
+            Some((
+                Ok(axum::body::Bytes::from(chunk)),
+                (after + page.len() as i64, last),
+            ))
         }
     });
+    let head = futures_util::stream::once(async move { Ok(axum::body::Bytes::from(head)) });
     Ok((
         StatusCode::OK,
         [(header::CONTENT_TYPE, "application/json")],
-        Body::from_stream(pages),
+        Body::from_stream(futures_util::StreamExt::chain(head, rest)),
     )
         .into_response())
 }
@@ -297,26 +302,49 @@ async fn profiles(
             name = Some(v);
         }
     }
-    if !st.shared.store.exists(id).await? {
-        return Err(not_found(id));
-    }
-    let sp = st
-        .shared
-        .store
-        .step_profiles(id, step)
-        .await?
-        .ok_or_else(|| match step {
-            Some(s) => ApiError::new(
-                StatusCode::NOT_FOUND,
-                "step",
-                format!("campaign {id} has no step {s}"),
-            ),
-            None => ApiError::new(
-                StatusCode::NOT_FOUND,
-                "step",
-                format!("campaign {id} has no step yet"),
-            ),
-        })?;
+    // The step first: the campaign's existence is only asked when there is no such step.
+    // A given step of a campaign that still exists comes from the cache when it can (a
+    // committed step never changes); else the step first, and the campaign's existence only
+    // when there is no such step.
+    let cached = match step {
+        Some(k) => st.shared.step_profiles.get((id, k)),
+        None => None,
+    };
+    let sp = match cached {
+        Some(sp) => {
+            if !st.shared.store.exists(id).await? {
+                return Err(not_found(id));
+            }
+            Some(sp)
+        }
+        None => {
+            let sp = st
+                .shared
+                .store
+                .step_profiles(id, step)
+                .await?
+                .map(std::sync::Arc::new);
+            if sp.is_none() && !st.shared.store.exists(id).await? {
+                return Err(not_found(id));
+            }
+            if let Some(sp) = &sp {
+                st.shared.step_profiles.put((id, sp.step), sp.clone());
+            }
+            sp
+        }
+    };
+    let sp = sp.ok_or_else(|| match step {
+        Some(s) => ApiError::new(
+            StatusCode::NOT_FOUND,
+            "step",
+            format!("campaign {id} has no step {s}"),
+        ),
+        None => ApiError::new(
+            StatusCode::NOT_FOUND,
+            "step",
+            format!("campaign {id} has no step yet"),
+        ),
+    })?;
     if format == "json" && name.is_none() {
         return Ok(json_text(
             StatusCode::OK,

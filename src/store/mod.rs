@@ -14,6 +14,7 @@
 //! Leases are fenced per claim ([`Lease`]): every heartbeat, step commit, finish and release
 //! names the owner and the attempt, and writes nothing when either no longer matches.
 
+pub mod notes;
 pub mod postgres;
 pub mod sqlite;
 
@@ -209,8 +210,10 @@ pub struct StorageUse {
     pub steps: i64,
     /// Metrics and wear distributions of every step row (and legacy inline profiles).
     pub step_bytes: i64,
-    /// Distinct profiles (each stored once).
+    /// Distinct profiles (each stored once), without their notes.
     pub profile_bytes: i64,
+    /// Distinct profile notes (each stored once).
+    pub notes_bytes: i64,
     /// The one checkpoint kept (the last).
     pub checkpoint_bytes: i64,
 }

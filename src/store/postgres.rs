@@ -18,6 +18,7 @@ use std::time::Duration;
 
 use sqlx::postgres::{PgListener, PgPool, PgPoolOptions};
 
+use super::notes;
 use super::{
     Backend, CAMPAIGN_COLUMNS, Campaign, CampaignRow, CancelOutcome, Claimed, DeleteOutcome, Lease,
     SUMMARY_COLUMNS, Status, StepMark, StepProfiles, StepRecord, StorageUse, StoreError, attempts_error,
@@ -193,7 +194,31 @@ impl Backend for PgStore {
             .bind(r.step)
             .fetch_all(&self.pool)
             .await?;
-            r.profiles = profiles_object(&refs);
+            let mut full = Vec::with_capacity(refs.len());
+            for (name, body) in refs {
+                let body = match notes::marker(&body) {
+                    Some(chain) => {
+                        let list: Vec<String> = sqlx::query_scalar(
+                            "WITH RECURSIVE l(chain, prev, note, depth) AS ( \
+                 SELECT chain, prev, note, 0 FROM profile_notes WHERE campaign_id = $1 AND chain = $2 \
+                 UNION ALL \
+                 SELECT n.chain, n.prev, n.note, l.depth + 1 FROM profile_notes n JOIN l \
+                 ON n.campaign_id = $1 AND n.chain = l.prev) \
+             SELECT note FROM l ORDER BY depth DESC",
+                        )
+                        .bind(id)
+                        .bind(&chain)
+                        .fetch_all(&self.pool)
+                        .await?;
+                        notes::restore(&body, &chain, &list).ok_or_else(|| {
+                            StoreError::Data(format!("campaign {id}: stored profile '{name}' is unreadable"))
+                        })?
+                    }
+                    None => body,
+                };
+                full.push((name, body));
+            }
+            r.profiles = profiles_object(&full);
         }
         Ok(Some(r))
     }
@@ -256,7 +281,7 @@ impl Backend for PgStore {
         if s == "running" {
             return Ok(DeleteOutcome::Running);
         }
-        for table in ["step_profile_refs", "profile_blobs", "steps"] {
+        for table in ["step_profile_refs", "profile_blobs", "profile_notes", "steps"] {
             sqlx::query(sqlx::AssertSqlSafe(format!(
                 "DELETE FROM {table} WHERE campaign_id = $1"
             )))
@@ -371,13 +396,20 @@ impl Backend for PgStore {
                     .fetch_optional(&mut *tx)
                     .await?;
             if known.is_none() {
+                let stored = match notes::split(body) {
+                    Some((stripped, list, chain)) => {
+                        store_notes(&mut tx, id, &list, &chain).await?;
+                        stripped
+                    }
+                    None => body.clone(),
+                };
                 sqlx::query(
                     "INSERT INTO profile_blobs (campaign_id, sha256, body) VALUES ($1, $2, $3) \
                      ON CONFLICT DO NOTHING",
                 )
                 .bind(id)
                 .bind(&hash)
-                .bind(body)
+                .bind(stored)
                 .execute(&mut *tx)
                 .await?;
             }
@@ -523,10 +555,17 @@ impl Backend for PgStore {
                 .fetch_optional(&self.pool)
                 .await?
                 .unwrap_or(0);
+        let notes_bytes: i64 = sqlx::query_scalar(
+            "SELECT coalesce(sum(length(note)), 0)::bigint FROM profile_notes WHERE campaign_id = $1",
+        )
+        .bind(id)
+        .fetch_one(&self.pool)
+        .await?;
         Ok(StorageUse {
             steps,
             step_bytes,
             profile_bytes,
+            notes_bytes,
             checkpoint_bytes,
         })
     }
@@ -546,4 +585,37 @@ impl Backend for PgStore {
     async fn close(&self) {
         self.pool.close().await;
     }
+}
+
+/// Store the notes of a profile not yet kept: those after the longest prefix already stored
+/// (found from the end of the hash chain: usually the previous step's notes).
+async fn store_notes(
+    c: &mut sqlx::PgConnection,
+    id: i64,
+    list: &[String],
+    chain: &[String],
+) -> Result<(), StoreError> {
+    let mut known = 0;
+    for i in (0..chain.len()).rev() {
+        let hit: Option<i32> =
+            sqlx::query_scalar("SELECT 1 FROM profile_notes WHERE campaign_id = $1 AND chain = $2")
+                .bind(id)
+                .bind(&chain[i])
+                .fetch_optional(&mut *c)
+                .await?;
+        if hit.is_some() {
+            known = i + 1;
+            break;
+        }
+    }
+    for j in known..list.len() {
+        sqlx::query("INSERT INTO profile_notes (campaign_id, chain, prev, note) VALUES ($1, $2, $3, $4) ON CONFLICT DO NOTHING")
+            .bind(id)
+            .bind(&chain[j])
+            .bind(if j > 0 { Some(&chain[j - 1]) } else { None })
+            .bind(&list[j])
+            .execute(&mut *c)
+            .await?;
+    }
+    Ok(())
 }

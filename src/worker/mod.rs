@@ -158,6 +158,9 @@ pub struct Shared {
     pub config: WorkerConfig,
     /// Recently rendered profile downloads (committed steps never change).
     pub downloads: DownloadCache,
+    /// Recently read profiles of committed steps, by (campaign, step): committed steps never
+    /// change, so a hit needs only the campaign to still exist.
+    pub step_profiles: StepProfilesCache,
 }
 
 /// A small cache of rendered profile downloads (CSV / SIMPACK text) keyed by
@@ -204,6 +207,38 @@ impl DownloadCache {
     }
 }
 
+/// (campaign, step) and its profiles.
+type StepProfilesEntry = ((i64, i64), Arc<crate::store::StepProfiles>);
+
+/// A small cache of committed steps' profiles (see [`Shared::step_profiles`]).
+#[derive(Debug, Default)]
+pub struct StepProfilesCache {
+    entries: Mutex<std::collections::VecDeque<StepProfilesEntry>>,
+}
+
+impl StepProfilesCache {
+    /// Number of entries kept.
+    pub const CAPACITY: usize = 16;
+
+    /// The cached profiles of (campaign, step).
+    pub fn get(&self, key: (i64, i64)) -> Option<Arc<crate::store::StepProfiles>> {
+        let e = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        e.iter().find(|(k, _)| *k == key).map(|(_, v)| v.clone())
+    }
+
+    /// Remember the profiles of (campaign, step).
+    pub fn put(&self, key: (i64, i64), v: Arc<crate::store::StepProfiles>) {
+        let mut e = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        if e.iter().any(|(k, _)| *k == key) {
+            return;
+        }
+        if e.len() >= Self::CAPACITY {
+            e.pop_front();
+        }
+        e.push_back((key, v));
+    }
+}
+
 impl Shared {
     /// Shared state over `store` and `runner`.
     pub fn new(store: Store, runner: Arc<dyn CampaignRunner>, config: WorkerConfig) -> Arc<Self> {
@@ -231,6 +266,7 @@ impl Shared {
             claim_seq: AtomicU64::new(0),
             config,
             downloads: DownloadCache::default(),
+            step_profiles: StepProfilesCache::default(),
         })
     }
 
