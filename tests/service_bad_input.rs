@@ -129,6 +129,8 @@ fn cases() -> Vec<Case> {
         req("GET", "/campaigns?limit=100000", 400, Some("limit")),
         req("GET", "/campaigns?offset=-5", 400, Some("offset")),
         req("GET", "/campaigns?foo=1", 400, Some("foo")),
+        req("GET", "/campaigns?spec=yes", 400, Some("spec")),
+        req("GET", "/campaigns?spec=true&limit=21", 400, Some("limit")),
         req("PUT", "/campaigns", 405, Some("method")),
         req("DELETE", "/campaigns", 405, Some("method")),
         req("GET", "/campaigns/1/nothing", 404, Some("path")),
@@ -142,7 +144,7 @@ fn cases() -> Vec<Case> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn malformed_requests_get_4xx_with_the_error_shape_and_store_nothing() {
     let dir = support::temp_dir("bad-input");
-    let store = Store::open(&dir.join("db.sqlite"), 4).await.unwrap();
+    let store = Store::open_sqlite(&dir.join("db.sqlite"), 4).await.unwrap();
     let shared = Shared::new(store, Arc::new(DemoRunner), WorkerConfig::default());
     let (_stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     let app = app_with(AppState {

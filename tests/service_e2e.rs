@@ -106,6 +106,12 @@ async fn submit_follow_sse_and_read_history_and_profiles() {
     let list = get_json(&c, &srv.url("/campaigns?status=succeeded")).await;
     assert_eq!(list["total"], 1);
     assert_eq!(list["campaigns"][0]["id"], id);
+    assert!(
+        list["campaigns"][0].get("spec").is_none(),
+        "no specs in a list by default"
+    );
+    let with = get_json(&c, &srv.url("/campaigns?status=succeeded&spec=true")).await;
+    assert_eq!(with["campaigns"][0]["spec"]["wheel"], "S1002");
     let metrics = get_text(&c, &srv.url("/metrics")).await;
     assert!(metrics.contains("railwear_completed 1"), "{metrics}");
     assert!(metrics.contains("railwear_step_seconds_count 5"), "{metrics}");
@@ -161,23 +167,26 @@ async fn cancel_running_and_queued_campaigns_then_delete() {
         "cancelled"
     );
 
-    // Running: stops between steps; committed steps stay.
+    // Running: cannot be deleted; a cancel ends it at once (even mid-step); committed steps stay.
+    let r = c
+        .delete(srv.url(&format!("/campaigns/{a}")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 409, "DELETE of a running campaign");
     let r = c
         .post(srv.url(&format!("/campaigns/{a}/cancel")))
         .send()
         .await
         .unwrap();
     assert_eq!(r.status(), 202);
-    let r = c
-        .delete(srv.url(&format!("/campaigns/{a}")))
-        .send()
-        .await
-        .unwrap();
-    let ended = if r.status() == 409 {
-        wait_end(&c, &srv.base, a, T).await
-    } else {
-        panic!("DELETE of a running campaign answered {}", r.status())
-    };
+    let t0 = std::time::Instant::now();
+    let ended = wait_end(&c, &srv.base, a, T).await;
+    assert!(
+        t0.elapsed() < Duration::from_secs(2),
+        "cancel took {:?}",
+        t0.elapsed()
+    );
     assert_eq!(ended["status"], "cancelled");
     let h = get_json(&c, &srv.url(&format!("/campaigns/{a}/history"))).await;
     let n = h["steps"].as_array().unwrap().len();
@@ -257,4 +266,24 @@ async fn restart_reads_the_same_results() {
     for (p, b) in paths.iter().zip(&before) {
         assert_eq!(&get_text(&c, &srv2.url(p)).await, b, "{p}");
     }
+}
+
+#[tokio::test]
+async fn a_history_longer_than_one_page_is_streamed_whole() {
+    let dir = temp_dir("e2e-long-history");
+    let srv = Server::start(&dir.join("db.sqlite"), &["--workers", "1"]);
+    let c = reqwest::Client::new();
+    // 301 entries: more than one page of railwear::http::campaigns::HISTORY_PAGE (256).
+    let id = submit(&c, &srv.base, &json!({"steps": 300, "wear_per_step_mm": 0.001})).await;
+    let v = wait_end(&c, &srv.base, id, T).await;
+    assert_eq!(v["status"], "succeeded", "{v}");
+    const { assert!(railwear::http::campaigns::HISTORY_PAGE < 301) };
+    let text = get_text(&c, &srv.url(&format!("/campaigns/{id}/history"))).await;
+    let h: serde_json::Value = serde_json::from_str(&text).expect("one JSON document");
+    let steps = h["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 301);
+    for (k, e) in steps.iter().enumerate() {
+        assert_eq!(e["step"], k as i64);
+    }
+    assert_eq!(h["id"], id);
 }

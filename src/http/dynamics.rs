@@ -13,7 +13,7 @@
 use axum::routing::post;
 use axum::{Json, Router};
 
-use super::{ApiError, ApiJson, run_blocking};
+use super::{ApiError, ApiJson, run_analysis};
 use crate::dynamics::adapters::{CriticalSpeedReport, CriticalSpeedRequest, SimulateReport, SimulateRequest};
 use crate::dynamics::analysis::{
     CurvingReport, CurvingRequest, WheelsetContactReport, WheelsetContactRequest,
@@ -29,14 +29,14 @@ pub fn router() -> Router {
 }
 
 async fn curving(ApiJson(req): ApiJson<CurvingRequest>) -> Result<Json<CurvingReport>, ApiError> {
-    let report = run_blocking("curving analysis", move || req.run().map_err(ApiError::from)).await?;
+    let report = run_analysis("curving analysis", move || req.run().map_err(ApiError::from)).await?;
     Ok(Json(report))
 }
 
 async fn wheelset_contact(
     ApiJson(req): ApiJson<WheelsetContactRequest>,
 ) -> Result<Json<WheelsetContactReport>, ApiError> {
-    let report = run_blocking("wheelset-contact analysis", move || {
+    let report = run_analysis("wheelset-contact analysis", move || {
         req.run().map_err(ApiError::from)
     })
     .await?;
@@ -46,7 +46,7 @@ async fn wheelset_contact(
 async fn critical_speed(
     ApiJson(req): ApiJson<CriticalSpeedRequest>,
 ) -> Result<Json<CriticalSpeedReport>, ApiError> {
-    let report = run_blocking("critical-speed analysis", move || {
+    let report = run_analysis("critical-speed analysis", move || {
         req.run().map_err(ApiError::from)
     })
     .await?;
@@ -54,6 +54,6 @@ async fn critical_speed(
 }
 
 async fn simulate(ApiJson(req): ApiJson<SimulateRequest>) -> Result<Json<SimulateReport>, ApiError> {
-    let report = run_blocking("simulation", move || req.run().map_err(ApiError::from)).await?;
+    let report = run_analysis("simulation", move || req.run().map_err(ApiError::from)).await?;
     Ok(Json(report))
 }
