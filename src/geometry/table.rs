@@ -370,18 +370,7 @@ impl ContactTable {
     /// rows (every column; across a contact jump this blends the two contact points, which
     /// is fine for the dynamics at 0.05 mm spacing). Outside the table → `OutOfRange`.
     pub fn at(&self, y_mm: f64) -> Result<ContactRow, GeometryError> {
-        let n = self.y_mm.len();
-        let (lo, hi) = (self.y_mm[0], self.y_mm[n - 1]);
-        if !(y_mm >= lo && y_mm <= hi) {
-            return Err(GeometryError::OutOfRange {
-                y_mm,
-                min_mm: lo,
-                max_mm: hi,
-            });
-        }
-        let step = (hi - lo) / (n - 1) as f64;
-        let i = (((y_mm - lo) / step).floor() as usize).min(n - 2);
-        let t = ((y_mm - self.y_mm[i]) / (self.y_mm[i + 1] - self.y_mm[i])).clamp(0.0, 1.0);
+        let (i, t) = self.segment(y_mm)?;
         let l = |v: &[f64]| v[i] + t * (v[i + 1] - v[i]);
         let side = |s: &SideTable| SideRow {
             contact_y_wheel_mm: l(&s.contact_y_wheel_mm),
@@ -403,10 +392,9 @@ impl ContactTable {
 }
 
 impl ContactTable {
-    /// The contact set of the `left` (or right) wheel at lateral shift `y_mm`, each contact
-    /// interpolated with itself between the two neighbouring rows ([`blend_sets`]), lowest gap
-    /// first. Outside the table → `OutOfRange`.
-    pub fn patches_at(&self, left: bool, y_mm: f64) -> Result<Vec<TablePatch>, GeometryError> {
+    /// Row index i and fraction t ∈ [0, 1] of `y_mm` between rows i and i + 1; outside the
+    /// table → `OutOfRange`.
+    fn segment(&self, y_mm: f64) -> Result<(usize, f64), GeometryError> {
         let n = self.y_mm.len();
         let (lo, hi) = (self.y_mm[0], self.y_mm[n - 1]);
         if !(y_mm >= lo && y_mm <= hi) {
@@ -419,6 +407,14 @@ impl ContactTable {
         let step = (hi - lo) / (n - 1) as f64;
         let i = (((y_mm - lo) / step).floor() as usize).min(n - 2);
         let t = ((y_mm - self.y_mm[i]) / (self.y_mm[i + 1] - self.y_mm[i])).clamp(0.0, 1.0);
+        Ok((i, t))
+    }
+
+    /// The contact set of the `left` (or right) wheel at lateral shift `y_mm`, each contact
+    /// interpolated with itself between the two neighbouring rows ([`blend_sets`]), lowest gap
+    /// first. Outside the table → `OutOfRange`.
+    pub fn patches_at(&self, left: bool, y_mm: f64) -> Result<Vec<TablePatch>, GeometryError> {
+        let (i, t) = self.segment(y_mm)?;
         let side = if left { &self.left } else { &self.right };
         let mut out = Vec::new();
         blend_sets(

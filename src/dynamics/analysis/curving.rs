@@ -18,18 +18,7 @@ use crate::error::check_range;
 use crate::profile::ProfileKind;
 use crate::profile::source::ProfileSource;
 
-fn d_wheel() -> ProfileSource {
-    ProfileSource::Builtin {
-        name: super::DEFAULT_WHEEL.into(),
-        keyed: false,
-    }
-}
-fn d_rail() -> ProfileSource {
-    ProfileSource::Builtin {
-        name: super::DEFAULT_RAIL.into(),
-        keyed: false,
-    }
-}
+use super::{rail_default as d_rail, wheel_default as d_wheel};
 fn d_preset() -> String {
     "full-scale".into()
 }

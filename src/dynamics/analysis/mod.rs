@@ -102,14 +102,16 @@ pub fn field_error(e: DynamicsError) -> FieldError {
     }
 }
 
-fn wheel_default() -> ProfileSource {
+/// The analyses' default wheel, [`DEFAULT_WHEEL`].
+pub(crate) fn wheel_default() -> ProfileSource {
     ProfileSource::Builtin {
         name: DEFAULT_WHEEL.into(),
         keyed: false,
     }
 }
 
-fn rail_default() -> ProfileSource {
+/// The analyses' default rail, [`DEFAULT_RAIL`].
+pub(crate) fn rail_default() -> ProfileSource {
     ProfileSource::Builtin {
         name: DEFAULT_RAIL.into(),
         keyed: false,

@@ -112,18 +112,7 @@ impl WheelReport {
     }
 }
 
-fn d_wheel() -> ProfileSource {
-    ProfileSource::Builtin {
-        name: super::DEFAULT_WHEEL.into(),
-        keyed: false,
-    }
-}
-fn d_rail() -> ProfileSource {
-    ProfileSource::Builtin {
-        name: super::DEFAULT_RAIL.into(),
-        keyed: false,
-    }
-}
+use super::{rail_default as d_rail, wheel_default as d_wheel};
 fn d_creep() -> CreepLaw {
     CreepLaw::Fastsim
 }
