@@ -34,8 +34,8 @@ fn collect(spec: &CampaignSpec) -> Result<Vec<StepOutput>, CampaignError> {
 /// the outer (right) wheel, the contact stands still, and a rigid single-point model dug a
 /// groove there whose depth per km grew step after step. With the elastic patches, their
 /// Hertzian width and the patch-wide spreading the loop must be stable: the outer wheel's wear
-/// rate (mm of maximum depth per km) in the last two thirds of the distance never exceeds its
-/// rate at one third by more than 5 % (it may fall as the worn shape conforms).
+/// rate (mm of maximum depth per km) over each third of the distance never exceeds its rate
+/// over the third before by more than 5 % (it may fall as the worn shape conforms).
 #[test]
 fn steady_tread_contact_in_a_curve_wears_at_a_rate_that_does_not_grow() {
     let s = spec(
@@ -59,16 +59,35 @@ fn steady_tread_contact_in_a_curve_wears_at_a_rate_that_does_not_grow() {
     }
     assert!((total - 600e3).abs() < 1.0, "reached the distance: {total}");
     assert!(rates.len() >= 8, "enough steps to see a trend: {}", rates.len());
-    let third = rates.iter().find(|(d, _)| *d >= total / 3.0).unwrap().1;
-    let (at, worst) = rates
-        .iter()
-        .filter(|(d, _)| *d > total / 3.0)
-        .fold((0.0, 0.0f64), |acc, &(d, r)| if r > acc.1 { (d, r) } else { acc });
-    assert!(
-        worst <= 1.05 * third,
-        "wear rate grew from {third:.4e} mm/km at one third to {worst:.4e} mm/km at {:.0} km",
-        at * 1e-3
-    );
+    // The depth per km over each third of the distance, the depth at the thirds read linearly
+    // between steps: one step's rate jumps by ±25 % as the deepest point moves between grid
+    // cells, a third's does not. An unstable loop (the groove of issue 11) deepens faster and
+    // faster, so each third's rate would exceed the one before.
+    let depth_at = |x: f64| {
+        let w = steps.windows(2).find(|w| w[1].distance_m >= x).unwrap();
+        let (x0, x1) = (w[0].distance_m, w[1].distance_m);
+        let (d0, d1) = (
+            w[0].metrics.wheels.right.max_depth_mm,
+            w[1].metrics.wheels.right.max_depth_mm,
+        );
+        d0 + (d1 - d0) * (x - x0) / (x1 - x0)
+    };
+    let thirds: Vec<f64> = (0..3)
+        .map(|k| {
+            let (a, b) = (total * k as f64 / 3.0, total * (k + 1) as f64 / 3.0);
+            (depth_at(b) - depth_at(a)) / ((b - a) * 1e-3)
+        })
+        .collect();
+    println!("depth per km by thirds: {thirds:?}");
+    for k in 1..3 {
+        assert!(
+            thirds[k] <= 1.05 * thirds[k - 1],
+            "wear rate grew from {:.4e} to {:.4e} mm/km in third {}",
+            thirds[k - 1],
+            thirds[k],
+            k + 1
+        );
+    }
     // Tread contact: the outer wheel's deepest wear stays off the flange (y > −20 mm).
     let d = &steps.last().unwrap().wear_distribution;
     let c = d.profiles.iter().find(|c| c.profile == "right").unwrap();
@@ -117,4 +136,50 @@ fn an_impossible_step_is_refused_with_a_clear_error() {
     println!("{msg}");
     assert!(matches!(e, CampaignError::WornProfile { step: 1, .. }), "{msg}");
     assert!(msg.contains("shortened 4 times"), "{msg}");
+}
+
+/// The smallest concave radius of a wheel profile, mm: a wheel's concave parts bend the way a
+/// rail's convex ones do, so it is `min_convex_radius_mm` of the same points read as a rail.
+fn tightest_concave_mm(p: &railwear::profile::Profile) -> f64 {
+    let as_rail = railwear::profile::Profile::new(
+        railwear::profile::ProfileKind::Rail,
+        "as rail",
+        p.points().to_vec(),
+    )
+    .unwrap();
+    railwear::wear::envelope::min_convex_radius_mm(&as_rail).unwrap()
+}
+
+/// Issue 11's R = −600 m curve without irregularity holds the flange contact still, and the
+/// flank's narrow patches dug a pocket at its foot (6.8 mm by 241 km, then a fold). Closed by
+/// the rail as the cutting tool (`wear.mate_tool`, the default), the worn wheel keeps no concave
+/// feature tighter than UIC60's gauge corner (EN 13674-1: R13; S1002's throat is R13 too), and
+/// the area is the one the wear law asked for (the invariants: worn area = ∫depth ds within
+/// 1 %). Without the tool, the same 200 km leave a hollow at y ≈ −39 mm of 9.4 mm radius over
+/// the ±1.3 mm window `min_convex_radius_mm` fits (5.3 mm over ±0.5 mm).
+#[test]
+fn a_sharp_curve_wears_no_feature_the_rail_could_not_cut() {
+    let run_with = |tool: bool| {
+        collect(&spec(&format!(
+            r#"{{"distance_m": 200000.0, "rig": {{"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0}},
+                "speed_m_s": 22.0, "wear": {{"mate_tool": {tool}}}}}"#
+        )))
+        .unwrap()
+    };
+    let last_left = |steps: &[StepOutput]| {
+        let s = steps.last().unwrap();
+        assert!(
+            (s.distance_m - 200e3).abs() < 1.0,
+            "reached 200 km: {}",
+            s.distance_m
+        );
+        s.profiles.iter().find(|(n, _)| n == "left").unwrap().1.clone()
+    };
+    let new = tightest_concave_mm(&railwear::profile::builtin::builtin("S1002").unwrap());
+    let closed = tightest_concave_mm(&last_left(&run_with(true)));
+    let open = tightest_concave_mm(&last_left(&run_with(false)));
+    println!("tightest concave radius: new {new:.2} mm, closed {closed:.2} mm, open {open:.2} mm");
+    assert!((new - 13.0).abs() < 0.3, "{new}");
+    assert!(closed > 0.95 * new, "{closed} vs {new}");
+    assert!(open < 0.8 * new, "without the tool the pocket forms: {open}");
 }

@@ -38,11 +38,12 @@ fn depth<'a>(s: &'a StepOutput, name: &str) -> (&'a [f64], &'a [f64]) {
 /// of every lubricated patch must be exactly `wear_factor` times the dry one, and every dry
 /// patch's unchanged: in the R = −600 m curve (balanced cant, issue 11) the leading outer (left)
 /// wheel runs on its flange root (δ ≈ 0.45 rad, y ≈ −31 mm), the trailing one and both inner
-/// wheels on their treads (δ < 0.1 rad, y > −15 mm).
+/// wheels on their treads (δ < 0.1 rad, y > −15 mm). The wear law's depth is compared as it is
+/// (`wear.mate_tool` false): the mate's closing is not linear in the depth.
 #[test]
 fn the_wear_factor_scales_the_lubricated_patches_and_leaves_the_tread_alone() {
     let base = r#"{"distance_m": 1000.0, "rig": {"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0},
-        "speed_m_s": 22.0, "wear": {"fixed_step_m": 1000.0},
+        "speed_m_s": 22.0, "wear": {"fixed_step_m": 1000.0, "mate_tool": false},
         "simulation": {"time_per_step_s": 0.3, "settle_s": 1.5, "sample_dt_s": 0.01}"#;
     let dry = first_step(&format!(r#"{base}, "contact": {{"fastsim_grid": [25, 25]}}}}"#));
     let lub = first_step(&format!(

@@ -285,6 +285,7 @@ fn an_invalid_worn_profile_is_a_typed_error() {
     let opts = UpdateOptions {
         smoothing_mm: 0.0,
         resample_ds_mm: None,
+        tool_radius_mm: None,
     };
     match apply_wear(&p, &acc, 1.0, &opts) {
         Err(WearError::WornProfile { name, source }) => {

@@ -22,8 +22,11 @@ use crate::dynamics::{
     SpeedProgram, WheelSide, simulate,
 };
 use crate::geometry::ContactTable;
-use crate::profile::Profile;
-use crate::wear::{Body, LateralSense, PatchWear, StepControl, UpdateOptions, WearAccumulator, apply_wear};
+use crate::profile::{Profile, ProfileKind};
+use crate::wear::envelope::min_convex_radius_mm;
+use crate::wear::{
+    Body, LateralSense, PatchWear, StepControl, UpdateOptions, WearAccumulator, apply_wear_recorded,
+};
 
 /// Relative tolerance of the campaign's dynamics. 1e-5 instead of the analyses' 1e-6: on a
 /// worn S1002 in a 600 m curve with flange contact and irregularity (examples/curved-line,
@@ -608,7 +611,7 @@ pub fn run(
         // A step whose worn profile is invalid, or whose contact table cannot be computed, is
         // halved up to MAX_STEP_HALVINGS times before the campaign stops with that error.
         let mut halvings = 0;
-        let (worn, next_table) = loop {
+        let (worn, moved, next_table) = loop {
             match worn_profiles(&setup, &profiles, &rate, step_m, &opts, next) {
                 Ok(r) => break r,
                 Err(_) if halvings < MAX_STEP_HALVINGS => {
@@ -633,9 +636,15 @@ pub fn run(
                 }
             }
         };
-        for (c, r) in cumulative.iter_mut().zip(rate.iter()) {
+        // The cumulative depth is what was applied: the rate over the step, plus what the
+        // mate's tool moved (crate::wear::envelope).
+        for ((c, r), m) in cumulative.iter_mut().zip(rate.iter()).zip(moved.iter()) {
             c.add_scaled(r, step_m)
                 .map_err(|e| CampaignError::Spec(wear_field(e)))?;
+            if let Some(m) = m {
+                c.add_scaled(m, 1.0)
+                    .map_err(|e| CampaignError::Spec(wear_field(e)))?;
+            }
         }
         profiles = worn;
         distance = if step_m == remaining {
@@ -682,8 +691,13 @@ fn limit_end(c: LimitCrossing, distance_m: f64) -> RunEnd {
     }
 }
 
-/// The worn profiles of a step and their contact table and dynamics geometry.
-type WornStep = (Sides<Profile>, (ContactTable, TableGeometry));
+/// The worn profiles of a step, the depth the tool closing moved on each (None: nothing), and
+/// their contact table and dynamics geometry.
+type WornStep = (
+    Sides<Profile>,
+    Sides<Option<WearAccumulator>>,
+    (ContactTable, TableGeometry),
+);
 
 /// How often a step is halved before an invalid worn profile stops the campaign.
 const MAX_STEP_HALVINGS: u32 = 4;
@@ -698,23 +712,53 @@ fn worn_profiles(
     opts: &UpdateOptions,
     next: u32,
 ) -> Result<WornStep, CampaignError> {
+    // Each profile is closed by its mate as the cutting tool (crate::wear::envelope): the
+    // wheels by the rail's smallest convex radius, the rail by the wheels'.
+    let closing = setup.spec.wear.mate_tool;
+    let wheel_tool = closing.then(|| min_convex_radius_mm(&profiles.rail)).flatten();
+    let rail_tool = match (
+        min_convex_radius_mm(&profiles.left),
+        min_convex_radius_mm(&profiles.right),
+    ) {
+        _ if !closing => None,
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
     let wear = |name: &str, p: &Profile, r: &WearAccumulator| {
-        apply_wear(p, r, step_m, opts).map_err(|e| CampaignError::WornProfile {
+        let tool_radius_mm = if p.kind == ProfileKind::Rail {
+            rail_tool
+        } else {
+            wheel_tool
+        };
+        let opts = UpdateOptions {
+            tool_radius_mm,
+            ..*opts
+        };
+        apply_wear_recorded(p, r, step_m, &opts).map_err(|e| CampaignError::WornProfile {
             step: next,
             profile: name.to_string(),
             message: e.to_string(),
         })
     };
+    let (left, left_moved) = wear("left", &profiles.left, &rate.left)?;
+    let (right, right_moved) = wear("right", &profiles.right, &rate.right)?;
+    let (rail, rail_moved) = if setup.spec.wear.wear_rail {
+        wear(setup.rail_name(), &profiles.rail, &rate.rail)?
+    } else {
+        (profiles.rail.clone(), None)
+    };
     let worn = Sides {
-        left: wear("left", &profiles.left, &rate.left)?,
-        right: wear("right", &profiles.right, &rate.right)?,
-        rail: if setup.spec.wear.wear_rail {
-            wear(setup.rail_name(), &profiles.rail, &rate.rail)?
-        } else {
-            profiles.rail.clone()
-        },
+        left,
+        right,
+        rail,
+        support: profiles.support,
+    };
+    let moved = Sides {
+        left: left_moved,
+        right: right_moved,
+        rail: rail_moved,
         support: profiles.support,
     };
     let (t, g, _) = setup.table(&worn, next)?;
-    Ok((worn, (t, g)))
+    Ok((worn, moved, (t, g)))
 }

@@ -164,6 +164,13 @@ pub struct WearSpec {
     /// Whether the rail/roller profile wears and is updated too (default true).
     #[serde(default = "d_true")]
     pub wear_rail: bool,
+    /// Whether each worn profile is closed by its mate as the cutting tool (default true;
+    /// [`crate::wear::envelope`]): the wheels keep no feature the rail's smallest convex radius
+    /// could not cut, the rail none the wheels' could not, and the wear that could not be cut
+    /// is worn beside it. `false` applies the wear law's depth as it is (to compare with a code
+    /// that does not close).
+    #[serde(default = "d_true")]
+    pub mate_tool: bool,
 }
 
 fn d_true() -> bool {
@@ -183,6 +190,7 @@ impl Default for WearSpec {
             smoothing_mm: d_smoothing(),
             grid_spacing_mm: d_spacing(),
             wear_rail: true,
+            mate_tool: true,
         }
     }
 }

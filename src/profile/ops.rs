@@ -219,6 +219,21 @@ pub fn body_normal(kind: ProfileKind, dz_dy: f64) -> [f64; 2] {
 /// 0.6° to 31° in 140 updates (R = 600 m, issue 11) and the worn flank folded; with the chord
 /// over ±h the offset of a smooth curve is the same to O(κh²) and the noise decays.
 pub fn offset_normal(p: &Profile, depth_mm: &[f64]) -> Result<Profile, ProfileError> {
+    let out = offset_points(p, depth_mm)?;
+    let max_depth = depth_mm.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    let mut q = p.with_points(out)?;
+    if max_depth > 0.0 {
+        q.notes.push(format!(
+            "offset along the normal into the body, |depth| ≤ {max_depth:.6} mm"
+        ));
+    }
+    Ok(q)
+}
+
+/// The points of [`offset_normal`], not yet validated (they may fold or overhang): one per
+/// point of `p`, bit-identical where the depth is zero. Errors: wrong length or a depth that is
+/// not finite.
+pub fn offset_points(p: &Profile, depth_mm: &[f64]) -> Result<Vec<[f64; 2]>, ProfileError> {
     if depth_mm.len() != p.len() {
         return Err(ProfileError::Invalid(format!(
             "depth_mm has {} values but the profile has {} points",
@@ -234,7 +249,7 @@ pub fn offset_normal(p: &Profile, depth_mm: &[f64]) -> Result<Profile, ProfileEr
     let pts = p.points();
     let max_depth = depth_mm.iter().fold(0.0f64, |m, d| m.max(d.abs()));
     if max_depth == 0.0 {
-        return p.with_points(pts.to_vec());
+        return Ok(pts.to_vec());
     }
     let n = pts.len();
     let cum = cumulative_chords(pts);
@@ -266,11 +281,7 @@ pub fn offset_normal(p: &Profile, depth_mm: &[f64]) -> Result<Profile, ProfileEr
             [q[0] + d * nrm[0], q[1] + d * nrm[1]]
         })
         .collect();
-    let mut q = p.with_points(out)?;
-    q.notes.push(format!(
-        "offset along the normal into the body, |depth| ≤ {max_depth:.6} mm"
-    ));
-    Ok(q)
+    Ok(out)
 }
 
 /// Cumulative chord length of the polyline `pts` at each point, mm (0 at the first).
@@ -297,7 +308,7 @@ pub(crate) fn hermite_basis(t: f64) -> [f64; 4] {
 
 /// The point at arc length `s` of the polyline `pts` (cumulative chord lengths `cum`), searching
 /// forward from segment `from`.
-fn along(pts: &[[f64; 2]], cum: &[f64], from: usize, s: f64) -> [f64; 2] {
+pub(crate) fn along(pts: &[[f64; 2]], cum: &[f64], from: usize, s: f64) -> [f64; 2] {
     let n = pts.len();
     let mut j = from.min(n - 2);
     while j > 0 && cum[j] > s {

@@ -32,6 +32,7 @@
 //! in mm. No tokio, no I/O.
 
 pub mod distribution;
+pub mod envelope;
 pub mod ktable;
 pub mod laws;
 pub mod metrics;
@@ -46,7 +47,7 @@ pub use metrics::{
     profile_metrics, worn_amount,
 };
 pub use patch::PatchWear;
-pub use update::{StepControl, UpdateOptions, apply_wear};
+pub use update::{StepControl, UpdateOptions, apply_wear, apply_wear_recorded};
 
 use crate::FieldError;
 use crate::profile::ProfileError;

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::WearError;
 use super::distribution::WearAccumulator;
+use super::envelope;
 use crate::FieldError;
 use crate::profile::{Profile, ops};
 
@@ -126,6 +127,12 @@ pub struct UpdateOptions {
     /// there but never coarser than this, mm (default 0.1; `null` keeps the offset points).
     #[serde(default = "default_resample")]
     pub resample_ds_mm: Option<f64>,
+    /// Radius of the mate's tool, mm ([`super::envelope`]): the worn profile is closed by a
+    /// disc of this radius coming from the mate's side, so it keeps no feature the mate could
+    /// not have cut. `None` (the default) closes nothing; the campaign sets it to the mate's
+    /// smallest convex radius ([`super::envelope::min_convex_radius_mm`]).
+    #[serde(default)]
+    pub tool_radius_mm: Option<f64>,
 }
 
 fn default_smoothing() -> f64 {
@@ -141,6 +148,7 @@ impl Default for UpdateOptions {
         UpdateOptions {
             smoothing_mm: default_smoothing(),
             resample_ds_mm: default_resample(),
+            tool_radius_mm: None,
         }
     }
 }
@@ -173,7 +181,8 @@ pub fn smooth_depths(depth: &[f64], h_mm: f64, width_mm: f64) -> Vec<f64> {
 }
 
 /// The profile worn by `scale` × the accumulated depth (e.g. scale = d_step/d_sim): smooth,
-/// offset along the normal into the body, resample, validate. A zero scale or an all-zero
+/// offset along the normal into the body, close by the mate's tool when
+/// [`UpdateOptions::tool_radius_mm`] is set, resample, validate. A zero scale or an all-zero
 /// accumulator returns the profile unchanged, bit for bit. Errors: bad `scale`, bad options
 /// (named), or [`WearError::WornProfile`] when the worn profile is invalid.
 pub fn apply_wear(
@@ -182,6 +191,19 @@ pub fn apply_wear(
     scale: f64,
     opts: &UpdateOptions,
 ) -> Result<Profile, WearError> {
+    apply_wear_recorded(profile, acc, scale, opts).map(|(p, _)| p)
+}
+
+/// [`apply_wear`], and where the tool closing moved wear, the depth it moved on `acc`'s grid
+/// (mm, normal to the surface; negative where it put material back, positive where it wore
+/// the layer instead), so that a record of the depth worn can follow what was applied. `None`
+/// when the closing changed nothing.
+pub fn apply_wear_recorded(
+    profile: &Profile,
+    acc: &WearAccumulator,
+    scale: f64,
+    opts: &UpdateOptions,
+) -> Result<(Profile, Option<WearAccumulator>), WearError> {
     if !(scale.is_finite() && scale >= 0.0) {
         return Err(FieldError::new("scale", format!("must be a finite number ≥ 0, got {scale}")).into());
     }
@@ -195,8 +217,11 @@ pub fn apply_wear(
     if let Some(ds) = opts.resample_ds_mm {
         positive("resample_ds_mm", ds)?;
     }
+    if let Some(r) = opts.tool_radius_mm {
+        positive("tool_radius_mm", r)?;
+    }
     if scale == 0.0 || acc.depths_mm().iter().all(|&d| d == 0.0) {
-        return Ok(profile.clone());
+        return Ok((profile.clone(), None));
     }
     let sm = smooth_depths(acc.depths_mm(), acc.spacing_mm(), opts.smoothing_mm);
     let grid = WearAccumulator::from_parts(acc, sm);
@@ -209,15 +234,180 @@ pub fn apply_wear(
         .iter()
         .map(|q| scale * grid.depth_at_smooth(q[0]))
         .collect();
-    let worn = ops::offset_normal(profile, &depth).map_err(worn_err)?;
-    match opts.resample_ds_mm {
-        Some(ds) => resample_worn_span(profile, &worn, &depth, ds).map_err(worn_err),
-        None => Ok(worn),
+    let (Some(mut first), Some(mut last)) = (
+        depth.iter().position(|&d| d != 0.0),
+        depth.iter().rposition(|&d| d != 0.0),
+    ) else {
+        return Ok((profile.clone(), None));
+    };
+    let (pts, dropped, moved) = match opts.tool_radius_mm {
+        None => (ops::offset_points(profile, &depth).map_err(worn_err)?, 0, None),
+        Some(r) => {
+            let c = close_conserving(profile, depth.clone(), (first, last), r).map_err(worn_err)?;
+            (first, last) = c.span;
+            let moved = c.moved.then(|| moved_on_grid(profile, acc, &depth, &c.applied));
+            (c.points, c.dropped, moved)
+        }
+    };
+    let mut worn = profile.with_points(pts).map_err(worn_err)?;
+    let max_depth = depth.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    worn.notes.push(format!(
+        "offset along the normal into the body, |depth| ≤ {max_depth:.6} mm"
+    ));
+    let worn = match opts.resample_ds_mm {
+        Some(ds) => resample_worn_span(profile, &worn, (first, last), dropped, ds).map_err(worn_err)?,
+        None => worn,
+    };
+    Ok((worn, moved))
+}
+
+/// The depth moved by the closing (`applied` − `asked`, per point of `source`) on `like`'s
+/// grid, read linearly in y between the source's points; zero off the source.
+fn moved_on_grid(
+    source: &Profile,
+    like: &WearAccumulator,
+    asked: &[f64],
+    applied: &[f64],
+) -> WearAccumulator {
+    let pts = source.points();
+    let ys: Vec<f64> = pts.iter().map(|q| q[0]).collect();
+    let delta: Vec<f64> = applied.iter().zip(asked).map(|(a, b)| a - b).collect();
+    let grid: Vec<f64> = (0..like.depths_mm().len())
+        .map(|k| {
+            let y = like.y_mm(k);
+            let i = ys.partition_point(|&v| v <= y);
+            if i == 0 || i == ys.len() {
+                return 0.0;
+            }
+            let t = (y - ys[i - 1]) / (ys[i] - ys[i - 1]);
+            delta[i - 1] + t * (delta[i] - delta[i - 1])
+        })
+        .collect();
+    WearAccumulator::from_parts(like, grid)
+}
+
+/// What [`close_conserving`] returns.
+struct Conserved {
+    /// The closed points (fewer by `dropped`).
+    points: Vec<[f64; 2]>,
+    /// Points dropped from behind an overhang.
+    dropped: usize,
+    /// Span of non-zero depth after the layers were laid down.
+    span: (usize, usize),
+    /// Normal depth applied per source point, mm: the depth after the layers, less the last
+    /// closing's lifts.
+    applied: Vec<f64>,
+    /// Whether the closing changed anything.
+    moved: bool,
+}
+
+/// Rounds of [`close_conserving`].
+const CONSERVING_ROUNDS: usize = 4;
+
+/// Fraction of a step's wear area the tool may leave uncut before the step is refused (and
+/// the campaign halves it), beyond [`UNCUT_DEPTH_MM`] over the tool's width.
+pub const MAX_UNCUT_FRACTION: f64 = 0.5;
+
+/// Depth the tool may leave uncut over its whole width 2r regardless of the step, mm: 1 µm.
+pub const UNCUT_DEPTH_MM: f64 = 1e-3;
+
+/// The worn points of `source` by the normal depth `depth` (one per point; non-zero over
+/// `span`), closed by the mate's tool of radius `r` ([`envelope`]) **keeping the worn area**:
+/// the area the tool cannot cut (a pocket narrower than it) is taken out of the depth and worn
+/// instead as a Gaussian layer along the surface (σ = r/2, the half-width of the tool's seat),
+/// then closed again, up to [`CONSERVING_ROUNDS`] times. Archard wear removes a volume set by
+/// the load and the sliding, not by the patch's shape, so a shape the mate cannot make moves the
+/// wear rather than deleting it. What stays uncut after the last round is lost (the returned
+/// applied depth leaves it out); more than [`MAX_UNCUT_FRACTION`] of the step's area is
+/// refused with a typed error, so the campaign shortens the step, and so is a step deeper than
+/// r anywhere (it changes the shape on the scale of the contact).
+fn close_conserving(
+    source: &Profile,
+    mut depth: Vec<f64>,
+    mut span: (usize, usize),
+    r: f64,
+) -> Result<Conserved, crate::profile::ProfileError> {
+    let src = source.points();
+    let cum = ops::cumulative_chords(src);
+    let n = cum.len();
+    // Arc length each point stands for (half-way to its neighbours), mm.
+    let ds: Vec<f64> = (0..n)
+        .map(|j| 0.5 * (cum[(j + 1).min(n - 1)] - cum[j.saturating_sub(1)]))
+        .collect();
+    // |n_z| of the source's unit normal: a lift along z of Δz takes Δz·|n_z| off the normal depth.
+    let nz: Vec<f64> = (0..n)
+        .map(|j| {
+            let (a, b) = (j.saturating_sub(1), (j + 1).min(n - 1));
+            let (ty, tz) = (src[b][0] - src[a][0], src[b][1] - src[a][1]);
+            ty.abs() / ty.hypot(tz).max(f64::MIN_POSITIVE)
+        })
+        .collect();
+    let applied: f64 = (span.0..=span.1).map(|j| depth[j].max(0.0) * ds[j]).sum();
+    let deepest = depth.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    if deepest > r {
+        return Err(crate::profile::ProfileError::Invalid(format!(
+            "a step {deepest:.3} mm deep is deeper than the mate's smallest convex radius \
+             ({r:.2} mm): it changes the shape on the scale of the contact itself, so the wear \
+             of its start no longer describes it"
+        )));
+    }
+    let sigma = 0.5 * r;
+    let mut round = 0;
+    loop {
+        let raw = ops::offset_points(source, &depth)?;
+        let (pts, done) = envelope::close_by_tool(source, &raw, span, r);
+        let uncut = done.lifted_area_mm2;
+        if uncut <= 1e-3 * applied || round == CONSERVING_ROUNDS {
+            if uncut > MAX_UNCUT_FRACTION * applied + UNCUT_DEPTH_MM * 2.0 * r {
+                return Err(crate::profile::ProfileError::Invalid(format!(
+                    "the mate (smallest convex radius {r:.2} mm) cannot cut {:.1} % of this step's \
+                     wear ({uncut:.4} of {applied:.4} mm²): the step is too long for the shape",
+                    100.0 * uncut / applied
+                )));
+            }
+            let mut applied = depth;
+            for (&j, &lift) in done.lifted_at.iter().zip(&done.lift_mm) {
+                applied[j] -= (lift * nz[j]).min(applied[j]);
+            }
+            return Ok(Conserved {
+                points: pts,
+                dropped: done.dropped,
+                span,
+                applied,
+                moved: round > 0 || done.lifted > 0,
+            });
+        }
+        // Take the lifts out of the depth and lay their area down again as a Gaussian layer.
+        let mut add = vec![0.0; n];
+        for (&j, &lift) in done.lifted_at.iter().zip(&done.lift_mm) {
+            let l = (lift * nz[j]).min(depth[j]);
+            depth[j] -= l;
+            let (lo, hi) = (
+                cum.partition_point(|&c| c < cum[j] - 3.0 * sigma),
+                cum.partition_point(|&c| c <= cum[j] + 3.0 * sigma),
+            );
+            let g = |k: usize| (-0.5 * ((cum[k] - cum[j]) / sigma).powi(2)).exp();
+            let norm: f64 = (lo..hi).map(|k| g(k) * ds[k]).sum();
+            if norm > 0.0 {
+                for (k, a) in add.iter_mut().enumerate().take(hi).skip(lo) {
+                    *a += l * ds[j] * g(k) / norm;
+                }
+            }
+        }
+        for (d, a) in depth.iter_mut().zip(&add) {
+            *d += a;
+        }
+        span = (
+            depth.iter().position(|&d| d != 0.0).unwrap_or(span.0),
+            depth.iter().rposition(|&d| d != 0.0).unwrap_or(span.1),
+        );
+        round += 1;
     }
 }
 
-/// Resample `worn` (the offset of `source` by `depth` per point) at even arc length, but only
-/// over the span where the depth is non-zero (one source point beyond each end): every point
+/// Resample `worn` (the offset of `source`, with `dropped` points of the span removed by the
+/// tool closing) at even arc length, but only over the span `first..=last` of source points
+/// where the depth is non-zero (one source point beyond each end): every point
 /// outside it is the source's, bit for bit, so no metric moves where no wear was applied. The
 /// spacing is that of the source over the span (its mean), and never coarser than `max_ds_mm`:
 /// a built-in wheel at 0.075 mm, a rail at 0.05 mm or a 1:5 rig profile at 0.015 mm keeps its
@@ -226,23 +416,20 @@ pub fn apply_wear(
 fn resample_worn_span(
     source: &Profile,
     worn: &Profile,
-    depth: &[f64],
+    (first, last): (usize, usize),
+    dropped: usize,
     max_ds_mm: f64,
 ) -> Result<Profile, crate::profile::ProfileError> {
-    let (Some(first), Some(last)) = (
-        depth.iter().position(|&d| d != 0.0),
-        depth.iter().rposition(|&d| d != 0.0),
-    ) else {
-        return Ok(worn.clone());
-    };
     let pts = worn.points();
     let src = source.points();
-    let (i0, i1) = (first.saturating_sub(1), (last + 1).min(pts.len() - 1));
-    if i1 <= i0 + 1 {
+    // Source indices of the span; the worn points after it are `dropped` places earlier.
+    let (s0, s1) = (first.saturating_sub(1), (last + 1).min(src.len() - 1));
+    let (i0, i1) = (s0, s1 - dropped);
+    if s1 <= s0 + 1 || i1 <= i0 + 1 {
         return Ok(worn.clone());
     }
-    let src_len = ops::cumulative_chords(&src[i0..=i1])[i1 - i0];
-    let ds = (src_len / (i1 - i0) as f64).min(max_ds_mm);
+    let src_len = ops::cumulative_chords(&src[s0..=s1])[s1 - s0];
+    let ds = (src_len / (s1 - s0) as f64).min(max_ds_mm);
     // Even arc length along the worn points themselves, by a cubic Hermite (Catmull–Rom) curve
     // in arc length through them, tangents from central differences: not a spline z(y) through
     // them, which on a steep flank (points 0.026 mm apart in y at 70°) turns their offset noise
