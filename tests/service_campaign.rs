@@ -177,6 +177,7 @@ async fn bad_campaign_specs_name_the_field_and_store_nothing() {
         (json!({"wheel": "UIC60"}), "wheel"),
         (json!({"colour": "red"}), ""),
         (json!({"wear": {"hardness_pa": -1.0}}), "wear.hardness_pa"),
+        (json!({"wear": {"mate_tool": 3}}), "wear.mate_tool"),
         (
             json!({"wear": {"k_table": [
                 {"p_min_pa": 0.0, "p_max_pa": 1e9, "v_min_m_s": 0.0, "v_max_m_s": null, "k": 1e-4},
