@@ -1,10 +1,16 @@
 //! Wear of one 81×81 FASTSIM patch: `PatchWear::compute` + `WearAccumulator::add_patch`
 //! (the campaign loop does this ~2 × time samples per step). Target: a few µs.
+//! And one profile update (`apply_wear`, once per profile per step) with and without the mate's
+//! tool closing (`UpdateOptions::tool_radius_mm`, UIC60's 13 mm): on a tread band it can cut
+//! (the placements are tested, nothing moves) and on a narrow flank band it cannot (lifted and
+//! worn as a layer, up to four rounds). Target: well under the ≈ 1.7 s of dynamics per update.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use railwear::contact::{Fastsim, FastsimInput, Grid, TractionBound};
 use railwear::profile::builtin::builtin;
-use railwear::wear::{Brr, Kth, LateralSense, PatchWear, Usfd, WearAccumulator, WearModel};
+use railwear::wear::{
+    Brr, Kth, LateralSense, PatchWear, UpdateOptions, Usfd, WearAccumulator, WearModel, apply_wear,
+};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -37,6 +43,19 @@ fn bench(c: &mut Criterion) {
                     .unwrap();
             })
         });
+    }
+    for (case, lo, hi, depth) in [("tread", -20.0, 20.0, 0.1), ("flank_band", -41.25, -40.75, 0.1)] {
+        let mut band = WearAccumulator::for_profile(&wheel, 0.1).unwrap();
+        band.add_band(lo, hi, depth).unwrap();
+        for (tool, radius) in [("no_tool", None), ("tool_13mm", Some(13.0))] {
+            let opts = UpdateOptions {
+                tool_radius_mm: radius,
+                ..UpdateOptions::default()
+            };
+            c.bench_function(&format!("apply_wear_s1002_{case}_{tool}"), |b| {
+                b.iter(|| apply_wear(black_box(&wheel), &band, 1.0, &opts).unwrap())
+            });
+        }
     }
     c.bench_function("fastsim_81x81_with_field (for scale)", |b| {
         b.iter(|| {
