@@ -128,14 +128,14 @@ fn a_groove_wider_than_the_tool_is_kept_and_a_tighter_one_is_filled() {
         println!("groove R{rg}: {done:?}, deepest {deepest:.4} mm");
         if fits {
             // The 13 mm disc lies in a groove of radius ≥ 13 mm: nothing is filled.
-            assert_eq!(done.lifted, 0, "R{rg}: {done:?}");
+            assert_eq!(done.lifts.len(), 0, "R{rg}: {done:?}");
             assert_eq!(closed, raw, "R{rg}");
         } else {
             // The disc reaches the depth where its chord equals the groove's mouth width:
             // half-width w = √(2·rg·d0 − d0²), depth r − √(r² − w²), and no deeper.
             let w = (2.0 * rg * d0 - d0 * d0).sqrt();
             let reach = R_TOOL_MM - (R_TOOL_MM * R_TOOL_MM - w * w).sqrt();
-            assert!(done.lifted > 0, "R{rg}: {done:?}");
+            assert!(!done.lifts.is_empty(), "R{rg}: {done:?}");
             assert!(
                 deepest < reach + 0.01 && deepest > 0.5 * reach,
                 "R{rg}: {deepest} vs {reach}"

@@ -77,19 +77,14 @@ pub fn min_convex_radius_mm(p: &Profile) -> Option<f64> {
     (kmax > 0.0).then(|| 1.0 / kmax)
 }
 
-/// What [`close_by_tool`] did: points lifted back and dropped, and the largest lift, mm.
+/// What [`close_by_tool`] did: the points lifted back and dropped, and the area put back.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Closing {
-    /// Points lifted back toward the source surface.
-    pub lifted: usize,
-    /// Their indices (into the points given).
-    pub lifted_at: Vec<usize>,
-    /// Their lifts, mm (along z), in the order of `lifted_at`.
-    pub lift_mm: Vec<f64>,
+    /// The points lifted back toward the source surface: (index into the points given, lift
+    /// along z in mm), in index order.
+    pub lifts: Vec<(usize, f64)>,
     /// Points dropped from behind an overhang.
     pub dropped: usize,
-    /// Largest lift, mm (along z).
-    pub max_lift_mm: f64,
     /// Area put back, mm² (the lifts integrated over y; a dropped point counts with the lift
     /// it was given).
     pub lifted_area_mm2: f64,
@@ -194,10 +189,7 @@ pub fn close_by_tool(
         }
         let lifted = g.min(sigma * spline.eval(y));
         if lifted > q[j][1] + TOL_MM {
-            done.lifted += 1;
-            done.lifted_at.push(j);
-            done.lift_mm.push(lifted - q[j][1]);
-            done.max_lift_mm = done.max_lift_mm.max(lifted - q[j][1]);
+            done.lifts.push((j, lifted - q[j][1]));
             // The lift times the y-width this point stands for (half-way to its neighbours).
             let (a, b) = (j.saturating_sub(1), (j + 1).min(n - 1));
             done.lifted_area_mm2 += (lifted - q[j][1]) * 0.5 * (q[b][0] - q[a][0]).abs();

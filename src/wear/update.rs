@@ -342,6 +342,8 @@ fn close_conserving(
             ty.abs() / ty.hypot(tz).max(f64::MIN_POSITIVE)
         })
         .collect();
+    // The normal depth a lift along z takes off point j (never more than it has).
+    let normal_lift = |depth: &[f64], j: usize, lift: f64| (lift * nz[j]).min(depth[j]);
     let applied: f64 = (span.0..=span.1).map(|j| depth[j].max(0.0) * ds[j]).sum();
     let deepest = depth.iter().fold(0.0f64, |m, d| m.max(d.abs()));
     if deepest > r {
@@ -366,21 +368,21 @@ fn close_conserving(
                 )));
             }
             let mut applied = depth;
-            for (&j, &lift) in done.lifted_at.iter().zip(&done.lift_mm) {
-                applied[j] -= (lift * nz[j]).min(applied[j]);
+            for &(j, lift) in &done.lifts {
+                applied[j] -= normal_lift(&applied, j, lift);
             }
             return Ok(Conserved {
                 points: pts,
                 dropped: done.dropped,
                 span,
                 applied,
-                moved: round > 0 || done.lifted > 0,
+                moved: round > 0 || !done.lifts.is_empty(),
             });
         }
         // Take the lifts out of the depth and lay their area down again as a Gaussian layer.
         let mut add = vec![0.0; n];
-        for (&j, &lift) in done.lifted_at.iter().zip(&done.lift_mm) {
-            let l = (lift * nz[j]).min(depth[j]);
+        for &(j, lift) in &done.lifts {
+            let l = normal_lift(&depth, j, lift);
             depth[j] -= l;
             let (lo, hi) = (
                 cum.partition_point(|&c| c < cum[j] - 3.0 * sigma),
