@@ -335,3 +335,51 @@ fn centred_bogie_is_an_equilibrium_with_gravitational_stiffness() {
         assert!((got / kgrav - 1.0).abs() < 1e-3, "{got} vs {kgrav}");
     }
 }
+
+/// The paper's bogie (Table 1) is stiff only through its suspension: the primary yaw damping
+/// 2d²C_px/I_z = 2·1.25²·1.51e6/1000 = 4 719 1/s sets the fastest eigenvalues (below −4 000
+/// 1/s). Taking `Model::suspension_matrix` out of the Jacobian (as `Method::ImexArk43` takes
+/// it implicitly) leaves the contact and creep part, whose fastest eigenvalue on conical
+/// wheels (λ = 0.15, Kalker creep of the static patch, 36 m/s) is the creep damping, over ten
+/// times slower (−285 1/s against −7 478 1/s).
+#[test]
+fn the_bogie_is_stiff_only_through_its_linear_suspension() {
+    let p = VehicleParams::full_scale();
+    let a = circular_hertz_radius(
+        p.wheel_load_n(),
+        0.5 / 0.5,
+        0.5 / 0.3,
+        p.shear_modulus_pa,
+        p.poisson_ratio,
+    )
+    .unwrap();
+    let creep =
+        LinearCreep::from_kalker(KalkerCoefficients::CIRCULAR_NU_025, a, a, p.shear_modulus_pa).unwrap();
+    let geo = ConicalProfile {
+        r0_m: 0.5,
+        lambda: 0.15,
+        l0_m: 0.75,
+        ..Default::default()
+    };
+    let model = Model::new(p, geo, creep, Track::Tangent, Configuration::Bogie, None).unwrap();
+    let v = 36.0;
+    let j = model.linear_jacobian(v).unwrap();
+    let n = model.dim();
+    let l = model.suspension_matrix();
+    let rest = nalgebra::DMatrix::from_fn(n, n, |r, c| j[(r, c)] - l[r * n + c]);
+    let fastest = |m: nalgebra::DMatrix<f64>| {
+        railwear::dynamics::stability::eigen_modes(m, v)
+            .unwrap()
+            .iter()
+            .map(|m| m.real_per_s)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (full, explicit) = (fastest(j), fastest(rest));
+    assert!(full < -4000.0, "fastest eigenvalue of the bogie {full} 1/s");
+    assert!(
+        explicit > 0.1 * full,
+        "fastest eigenvalue without the suspension {explicit} 1/s"
+    );
+    // The suspension matrix is the yaw damping's: row ψ̇1, column ψ̇1.
+    assert!((l[3 * n + 3] + 2.0 * 1.25f64.powi(2) * 1.51e6 / 1000.0).abs() < 1e-9);
+}

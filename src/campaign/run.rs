@@ -28,13 +28,42 @@ use crate::wear::{
     Body, LateralSense, PatchWear, StepControl, UpdateOptions, WearAccumulator, apply_wear_recorded,
 };
 
-/// Relative tolerance of the campaign's dynamics. 1e-5 instead of the analyses' 1e-6: on a
+/// Relative tolerance of the campaign's dynamics ([`Method::ImexArk43`], falling back to
+/// [`Method::Rosenbrock23`] and [`Method::Rosenbrock2Fixed`]). 1e-5 instead of the analyses'
+/// 1e-6 (measured with Dormand–Prince 5(4), the campaign's method before issue 11's speed-up): on a
 /// worn S1002 in a 600 m curve with flange contact and irregularity (examples/curved-line,
 /// step 22) it ran 7× faster with the step's wear distance within 2e-6 and the largest Y/Q
 /// within 0.4 % of the 1e-6 result; 1e-4 moved Y/Q by 2 %.
 const CAMPAIGN_RTOL: f64 = 1e-5;
-/// Absolute tolerance of the campaign's dynamics, state units (m, m/s, rad, rad/s): 10 nm.
+/// Absolute tolerance of the campaign's displacement states (m, rad): 10 nm.
 const CAMPAIGN_ATOL: f64 = 1e-8;
+/// Absolute tolerance of the campaign's rate states (m/s, rad/s): the displacement's 10 nm
+/// over 0.1 s. A rate error of 0.1 µm/s or 0.1 µrad/s moves a creepage by 3e-9 at 36 m/s
+/// (l0·ψ̇/V, ẏ/V), against creepages of 1e-4…1e-2. With the rates at 1e-8 too, the yaw
+/// rates (the stiff, quasi-static components, which follow every kink of the tabulated
+/// contact forces) set 84–97 % of the error norm and held [`Method::ImexArk43`] to
+/// 3 300–3 900 steps per 2 s; at 1e-6 it takes 1 000–1 900 and every condition's wear rate of
+/// examples/curved-line (new profiles and after 8 updates) stays within 1.3e-3 (L1, relative)
+/// of an integration at rtol 1e-7 and tolerances 100× tighter, but the mirrored 300 m curves
+/// of tests/campaign_loop (200 mm cant deficiency, hard flange contact) came out 2.7 % apart
+/// in flange depth after three updates: 1e-7 keeps them within 3e-5 at the same speed
+/// (examples/curved-line, 8 updates: 6.6 s against 6.4 s).
+const CAMPAIGN_RATE_ATOL: f64 = 1e-7;
+
+/// The campaign's absolute tolerance per state ([`crate::dynamics::BOGIE_STATES`] order:
+/// displacement, rate, displacement, rate, …).
+fn campaign_atol(dim: usize) -> Vec<f64> {
+    (0..dim)
+        .map(|i| {
+            if i % 2 == 0 {
+                CAMPAIGN_ATOL
+            } else {
+                CAMPAIGN_RATE_ATOL
+            }
+        })
+        .collect()
+}
+
 /// Step budget of the implicit retry of a stiff condition.
 const MAX_STIFF_STEPS: u64 = 200_000;
 /// Integrator step budget of one condition's simulation.
@@ -231,15 +260,19 @@ fn condition_wear(
         sample_dt_s: sim.sample_dt_s,
         integrator: IntegratorOptions {
             max_steps: MAX_INTEGRATOR_STEPS,
+            method: Method::ImexArk43,
             rtol: CAMPAIGN_RTOL,
             atol: CAMPAIGN_ATOL,
+            atol_per_state: Some(campaign_atol(model.dim())),
             ..Default::default()
         },
         record_contacts: true,
     };
-    // Flange contact on a worn profile can make the bogie stiff (the elastic flange patch and
-    // friction's vertical part): when the explicit integrator runs out of its step budget the
-    // condition is integrated again with the linearly implicit Rosenbrock 2(3) method.
+    // The suspension's stiff modes are taken implicitly by the additive method
+    // ([`Method::ImexArk43`]); the contact is explicit. Flange contact on a worn profile can make
+    // the contact stiff too (the elastic flange patch and friction's vertical part): when the
+    // additive method runs out of its step budget the condition is integrated again with the
+    // linearly implicit Rosenbrock 2(3) method, which takes the whole Jacobian implicitly.
     //
     // When that runs out of steps too, the condition is integrated once more at a fixed step with
     // the L-stable second-order formula ([`Method::Rosenbrock2Fixed`]). On a conformal worn

@@ -11,7 +11,7 @@ use crate::dynamics::adapters::{
     CreepLaw, CriticalSpeedMethod, CriticalSpeedReport, CriticalSpeedRequest, SimulateReport,
     SimulateRequest, Support, analysis_model,
 };
-use crate::dynamics::{IntegrationStats, IntegratorOptions, SimulationSpec, SpeedProgram, simulate};
+use crate::dynamics::{IntegrationStats, IntegratorOptions, Method, SimulationSpec, SpeedProgram, simulate};
 use crate::profile::source::ProfileSource;
 
 /// Flags shared by both subcommands: vehicle, profiles, creep law, support.
@@ -233,7 +233,7 @@ fn print_simulate_table(r: &SimulateReport, every: usize) {
 }
 
 /// One run of the bench scenario: wall time (s) and integrator counters.
-fn bench_run(creep: CreepLaw) -> Result<(f64, IntegrationStats, f64), CliError> {
+fn bench_run(creep: CreepLaw, method: Method) -> Result<(f64, IntegrationStats, f64), CliError> {
     let t0 = Instant::now();
     let (model, _) = analysis_model(
         "full-scale",
@@ -258,7 +258,10 @@ fn bench_run(creep: CreepLaw) -> Result<(f64, IntegrationStats, f64), CliError> 
         initial_state: x0,
         duration_s: 20.0,
         sample_dt_s: 0.01,
-        integrator: IntegratorOptions::default(),
+        integrator: IntegratorOptions {
+            method,
+            ..Default::default()
+        },
         record_contacts: false,
     };
     let t0 = Instant::now();
@@ -267,26 +270,32 @@ fn bench_run(creep: CreepLaw) -> Result<(f64, IntegrationStats, f64), CliError> 
 }
 
 /// `railwear bench simulate`: the paper's full-scale scenario (20 s at 52 m/s from y1 = 2 mm,
-/// S1002 on UIC60 1:40, tangent track, Dormand–Prince 5(4) at rtol 1e-6) with SHE and with
-/// FASTSIM 25×25: median wall time of the integration (model build excluded and printed
+/// S1002 on UIC60 1:40, tangent track, rtol 1e-6) with SHE and with FASTSIM 25×25 by
+/// Dormand–Prince 5(4), and with SHE by the additive ARK4(3) (the campaign's method, same
+/// tolerances): median wall time of the integration (model build excluded and printed
 /// separately) and the step counts.
 pub fn bench() -> Result<(), CliError> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    for (creep, runs) in [(CreepLaw::She, 5), (CreepLaw::Fastsim, 3)] {
+    for (creep, method, runs) in [
+        (CreepLaw::She, Method::DormandPrince54, 5),
+        (CreepLaw::She, Method::ImexArk43, 5),
+        (CreepLaw::Fastsim, Method::DormandPrince54, 3),
+    ] {
         let mut times = Vec::with_capacity(runs);
         let mut stats = IntegrationStats::default();
         let mut build = 0.0;
         for _ in 0..runs {
-            let (t, s, b) = bench_run(creep)?;
+            let (t, s, b) = bench_run(creep, method)?;
             times.push(t);
             stats = s;
             build = b;
         }
         times.sort_by(|a, b| a.total_cmp(b));
-        let name = match creep {
-            CreepLaw::Fastsim => "fastsim 25x25",
-            other => other.as_str(),
+        let name = match (creep, method) {
+            (CreepLaw::Fastsim, _) => "fastsim 25x25".to_string(),
+            (other, Method::ImexArk43) => format!("{} (ark43 imex)", other.as_str()),
+            (other, _) => other.as_str().to_string(),
         };
         let _ = writeln!(
             out,
@@ -301,7 +310,7 @@ pub fn bench() -> Result<(), CliError> {
     }
     let _ = writeln!(
         out,
-        "(full scale, 20 s at 52 m/s, S1002/UIC60-1:40, DP54 rtol 1e-6, one thread)"
+        "(full scale, 20 s at 52 m/s, S1002/UIC60-1:40, rtol 1e-6, DP54 unless marked, one thread)"
     );
     Ok(())
 }

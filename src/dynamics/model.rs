@@ -545,6 +545,44 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         Ok(())
     }
 
+    /// The suspension's part of ẋ: the kinematic rows (ẏ, ψ̇) and the primary and secondary
+    /// spring and damper forces over the masses and inertias, without the track's constant
+    /// offsets. Linear in `x`.
+    fn suspension_rates(&self, x: &[f64], dx: &mut [f64]) {
+        let p = &self.params;
+        let mut sus = [0.0; 6];
+        self.suspension(x, 0.0, &mut sus);
+        let (m, iz) = (p.wheelset_mass_kg, p.wheelset_yaw_inertia_kg_m2);
+        let masses: &[f64] = match self.configuration {
+            Configuration::Bogie => &[m, iz, m, iz, p.frame_mass_kg, p.frame_yaw_inertia_kg_m2],
+            Configuration::SingleWheelset(_) => &[m, iz],
+        };
+        for (k, mass) in masses.iter().enumerate() {
+            dx[2 * k] = x[2 * k + 1];
+            dx[2 * k + 1] = sus[k] / mass;
+        }
+    }
+
+    /// The constant matrix L (row-major, [`Model::dim`]²) of the suspension's part of ẋ =
+    /// f(x): kinematic rows, springs and dampers over masses. On the paper's bogie it holds the
+    /// stiff modes (the primary yaw damping 2d²C_px = 4.7e6 N·m·s on I_z = 1000 kg·m²), which
+    /// [`super::Method::ImexArk43`] takes implicitly. Exact: the suspension is linear, so
+    /// column j is its rate at the unit state e_j.
+    pub fn suspension_matrix(&self) -> Vec<f64> {
+        let n = self.dim();
+        let mut l = vec![0.0; n * n];
+        let (mut e, mut col) = (vec![0.0; n], vec![0.0; n]);
+        for j in 0..n {
+            e.fill(0.0);
+            e[j] = 1.0;
+            self.suspension_rates(&e, &mut col);
+            for i in 0..n {
+                l[i * n + j] = col[i];
+            }
+        }
+        l
+    }
+
     /// The system matrix A of ẋ = A·x linearised about the centred equilibrium at constant
     /// speed `v` (m/s): central differences of the full right-hand side (step 1e-7 in every
     /// state, inside one 0.05 mm row of a contact table, where the geometry is linear), so the
@@ -602,6 +640,10 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> OdeSystem for ModelAtSpeed<'_, G, C
                 DynamicsError::NonFinite { .. } => DynamicsError::NonFinite { t_s: t },
                 other => other,
             })
+    }
+
+    fn linear_part(&self) -> Option<Vec<f64>> {
+        Some(self.model.suspension_matrix())
     }
 }
 

@@ -6,6 +6,10 @@
 //!   7 stages, FSAL.
 //! - Rosenbrock 2(3) (Shampine & Reichelt 1997, SIAM J. Sci. Comput. 18:1, the `ode23s`
 //!   scheme), linearly implicit, for stiff cases.
+//! - ARK4(3)6L[2]SA (Kennedy & Carpenter 2003, Appl. Numer. Math. 44:139, Tables 4–5), an
+//!   additive implicit–explicit Runge–Kutta pair: the system's constant linear part
+//!   ([`OdeSystem::linear_part`], the bogie's suspension) is taken implicitly (L-stable
+//!   ESDIRK), the rest (contact and creep) explicitly, 6 stages, order 4 with an embedded 3.
 //!
 //! Local extrapolation (the higher-order solution is propagated). Error norm: RMS over
 //! components of err_i / (atol + rtol·max(|x_i|, |x_new_i|)) (Hairer, Nørsett & Wanner,
@@ -28,6 +32,12 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Write f(t, x) into `dx` (same length as `x`). Must not allocate in hot paths.
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError>;
+    /// A constant matrix L (row-major, dim × dim) such that f(t, x) − L·x holds none of the
+    /// system's stiff linear terms, for [`Method::ImexArk43`] (which takes L·x implicitly).
+    /// `None` (the default): no linear part; that method is then explicit.
+    fn linear_part(&self) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// Which integrator. The explicit methods are limited by the stiffest mode (on the paper's
@@ -52,6 +62,12 @@ pub enum Method {
     /// campaign's last resort for a conformal worn contact whose stiff, lightly damped lateral
     /// ringing (≈ 500 Hz) the adaptive methods chase at µs steps.
     Rosenbrock2Fixed,
+    /// Kennedy & Carpenter's additive ARK4(3)6L[2]SA: [`OdeSystem::linear_part`] implicitly
+    /// (one LU of I − h·L/4 per step), the rest explicitly; order 4, embedded 3. On the paper's
+    /// bogie the stiff modes (−4.9e3 and −7.5e3 1/s: the primary yaw damping) are all in the
+    /// suspension, which is linear, so the step follows the contact and the irregularity
+    /// instead of the dampers' relaxation.
+    ImexArk43,
 }
 
 /// A cancellation flag for a long computation (plain std, no runtime): whoever holds a clone of
@@ -98,6 +114,11 @@ pub struct IntegratorOptions {
     pub rtol: f64,
     /// Absolute tolerance, in state units (m, m/s, rad, rad/s). Default 1e-9.
     pub atol: f64,
+    /// Absolute tolerance of each state in its own units, instead of `atol` (its length must
+    /// be the system's dimension). Default none. The campaign gives rates a looser one than
+    /// displacements (see `campaign::run`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atol_per_state: Option<Vec<f64>>,
     /// Largest step, s. Default 0.01.
     pub max_step_s: f64,
     /// Maximum number of attempted steps before giving up. Default 5 000 000.
@@ -114,6 +135,7 @@ impl Default for IntegratorOptions {
             method: Method::DormandPrince54,
             rtol: 1e-6,
             atol: 1e-9,
+            atol_per_state: None,
             max_step_s: 0.01,
             max_steps: 5_000_000,
             cancel: Cancel::default(),
@@ -122,10 +144,21 @@ impl Default for IntegratorOptions {
 }
 
 impl IntegratorOptions {
+    /// The absolute tolerance of state `i`.
+    fn atol_of(&self, i: usize) -> f64 {
+        self.atol_per_state
+            .as_ref()
+            .and_then(|a| a.get(i).copied())
+            .unwrap_or(self.atol)
+    }
+
     /// Check every field.
     pub fn validate(&self) -> Result<(), FieldError> {
         check_range("rtol", self.rtol, 1e-14, 1.0, "")?;
         check_range("atol", self.atol, 1e-20, 1.0, "")?;
+        for (i, a) in self.atol_per_state.iter().flatten().enumerate() {
+            check_range(&format!("atol_per_state[{i}]"), *a, 1e-20, 1.0, "")?;
+        }
         check_range("max_step_s", self.max_step_s, 1e-9, 1e3, "s")?;
         if self.max_steps == 0 {
             return Err(FieldError::new("max_steps", "must be positive"));
@@ -243,18 +276,27 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
         return Err(FieldError::new(format!("initial_state[{i}]"), "must be finite").into());
     }
+    if let Some(a) = &opts.atol_per_state
+        && a.len() != n
+    {
+        return Err(FieldError::new(
+            "integrator.atol_per_state",
+            format!("needs {n} values, got {}", a.len()),
+        )
+        .into());
+    }
     let tab = match opts.method {
         Method::BogackiShampine23 => &BS23,
         Method::DormandPrince54 => &DP54,
         Method::Rosenbrock23 => return rosenbrock23(sys, t0, x0, t_end, sample_dt, opts, false, sample),
         Method::Rosenbrock2Fixed => return rosenbrock23(sys, t0, x0, t_end, sample_dt, opts, true, sample),
+        Method::ImexArk43 => return ark43(sys, t0, x0, t_end, sample_dt, opts, false, sample),
     };
     let s = tab.c.len();
     let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; s];
     let mut x = x0.to_vec();
     let mut xn = vec![0.0; n];
     let mut tmp = vec![0.0; n];
-    let mut interp = vec![0.0; n];
     let mut stats = IntegrationStats::default();
 
     let mut t = t0;
@@ -263,14 +305,13 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     if !sample(t, &x) {
         return Ok(stats);
     }
-    let mut next_sample = 1u64;
-    let sample_time = |i: u64| (t0 + i as f64 * sample_dt).min(t_end);
+    let mut samples = Sampler::new(t0, sample_dt, t_end, n);
 
     // Initial step (Hairer et al. §II.4, simplified).
     let mut d0 = 0.0;
     let mut d1 = 0.0;
     for i in 0..n {
-        let sc = opts.atol + opts.rtol * x[i].abs();
+        let sc = opts.atol_of(i) + opts.rtol * x[i].abs();
         d0 += (x[i] / sc).powi(2);
         d1 += (k[0][i] / sc).powi(2);
     }
@@ -285,17 +326,7 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     let q = tab.lower_order as f64;
     let mut attempts = 0u64;
     while t < t_end {
-        attempts += 1;
-        opts.cancel.check()?;
-        if attempts > opts.max_steps {
-            return Err(DynamicsError::TooManySteps {
-                t_s: t,
-                steps: opts.max_steps,
-            });
-        }
-        if t + h > t_end {
-            h = t_end - t;
-        }
+        h = next_attempt(&mut attempts, opts, t, h, t_end)?;
         // Stages.
         for st in 1..s {
             for i in 0..n {
@@ -321,7 +352,7 @@ pub fn integrate<S: OdeSystem + ?Sized>(
                 e += h * ej * kj[i];
             }
             xn[i] = acc;
-            let sc = opts.atol + opts.rtol * x[i].abs().max(acc.abs());
+            let sc = opts.atol_of(i) + opts.rtol * x[i].abs().max(acc.abs());
             err += (e / sc).powi(2);
         }
         err = (err / n as f64).sqrt();
@@ -345,19 +376,9 @@ pub fn integrate<S: OdeSystem + ?Sized>(
                 stats.rhs_evaluations += 1;
             }
             // Sampling by cubic Hermite on [t, t_new] with f(t) = k[0], f(t_new) = k[s-1].
-            while next_sample_time_le(sample_time(next_sample), t_new, t_end) {
-                let ts = sample_time(next_sample);
-                hermite((ts - t) / h, h, &x, &k[0], &xn, &k[s - 1], &mut interp);
-                let keep_going = sample(ts, &interp);
-                let at_end = ts >= t_end;
-                next_sample += 1;
-                if !keep_going {
-                    stats.accepted_steps += 1;
-                    return Ok(stats);
-                }
-                if at_end {
-                    break;
-                }
+            if !samples.emit(t, h, &x, &k[0], &xn, &k[s - 1], &mut sample) {
+                stats.accepted_steps += 1;
+                return Ok(stats);
             }
             t = t_new;
             x.copy_from_slice(&xn);
@@ -386,6 +407,91 @@ pub fn integrate<S: OdeSystem + ?Sized>(
 
 fn next_sample_time_le(ts: f64, t_new: f64, t_end: f64) -> bool {
     ts <= t_new + 1e-12 * t_end.abs().max(1.0)
+}
+
+/// Count one more attempted step (checking the cancel flag and the budget) and clip `h` to
+/// the end: the step to attempt from `t`.
+fn next_attempt(
+    attempts: &mut u64,
+    opts: &IntegratorOptions,
+    t: f64,
+    h: f64,
+    t_end: f64,
+) -> Result<f64, DynamicsError> {
+    *attempts += 1;
+    opts.cancel.check()?;
+    if *attempts > opts.max_steps {
+        return Err(DynamicsError::TooManySteps {
+            t_s: t,
+            steps: opts.max_steps,
+        });
+    }
+    Ok(if t + h > t_end { t_end - t } else { h })
+}
+
+/// The first step of the linearly implicit and additive methods, s: `max_step_s` at a fixed
+/// step, else 0.1 ms (at most `max_step_s`), never past the end.
+fn first_step(opts: &IntegratorOptions, fixed: bool, span: f64) -> f64 {
+    if fixed {
+        opts.max_step_s
+    } else {
+        1e-4f64.min(opts.max_step_s)
+    }
+    .min(span)
+}
+
+/// The fixed-interval output: t0, t0 + dt, … ≤ t_end (and t_end), each by cubic Hermite
+/// interpolation on the accepted step that covers it.
+struct Sampler {
+    t0: f64,
+    dt: f64,
+    t_end: f64,
+    next: u64,
+    interp: Vec<f64>,
+}
+
+impl Sampler {
+    fn new(t0: f64, dt: f64, t_end: f64, n: usize) -> Self {
+        Self {
+            t0,
+            dt,
+            t_end,
+            next: 1,
+            interp: vec![0.0; n],
+        }
+    }
+
+    fn time(&self, i: u64) -> f64 {
+        (self.t0 + i as f64 * self.dt).min(self.t_end)
+    }
+
+    /// Hand `sample` every output time in (t, t + h] from (x0, f0) at t and (x1, f1) at t + h;
+    /// false when `sample` asked to stop.
+    #[allow(clippy::too_many_arguments)]
+    fn emit(
+        &mut self,
+        t: f64,
+        h: f64,
+        x0: &[f64],
+        f0: &[f64],
+        x1: &[f64],
+        f1: &[f64],
+        sample: &mut impl FnMut(f64, &[f64]) -> bool,
+    ) -> bool {
+        while next_sample_time_le(self.time(self.next), t + h, self.t_end) {
+            let ts = self.time(self.next);
+            hermite((ts - t) / h, h, x0, f0, x1, f1, &mut self.interp);
+            let keep_going = sample(ts, &self.interp);
+            self.next += 1;
+            if !keep_going {
+                return false;
+            }
+            if ts >= self.t_end {
+                break;
+            }
+        }
+        true
+    }
 }
 
 /// Cubic Hermite interpolation on [t, t + h] from (x0, f0) and (x1, f1), θ = (ts − t)/h.
@@ -430,7 +536,6 @@ fn rosenbrock23<S: OdeSystem + ?Sized>(
     let mut ft = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut xn = vec![0.0; n];
-    let mut interp = vec![0.0; n];
     let mut jac = DMatrix::<f64>::zeros(n, n);
     let mut t = t0;
     sys.rhs(t, &x, &mut f0)?;
@@ -438,29 +543,13 @@ fn rosenbrock23<S: OdeSystem + ?Sized>(
     if !sample(t, &x) {
         return Ok(stats);
     }
-    let sample_time = |i: u64| (t0 + i as f64 * sample_dt).min(t_end);
-    let mut next_sample = 1u64;
-    let mut h = if fixed {
-        opts.max_step_s
-    } else {
-        1e-4f64.min(opts.max_step_s)
-    }
-    .min(t_end - t0);
+    let mut samples = Sampler::new(t0, sample_dt, t_end, n);
+    let mut h = first_step(opts, fixed, t_end - t0);
     let mut attempts = 0u64;
     let mut need_jac = true;
     let mut tdot = vec![0.0; n];
     while t < t_end {
-        attempts += 1;
-        opts.cancel.check()?;
-        if attempts > opts.max_steps {
-            return Err(DynamicsError::TooManySteps {
-                t_s: t,
-                steps: opts.max_steps,
-            });
-        }
-        if t + h > t_end {
-            h = t_end - t;
-        }
+        h = next_attempt(&mut attempts, opts, t, h, t_end)?;
         if need_jac {
             for j in 0..n {
                 let dj = 1.5e-8 * x[j].abs().max(1e-3);
@@ -525,7 +614,7 @@ fn rosenbrock23<S: OdeSystem + ?Sized>(
             let mut err = 0.0;
             for i in 0..n {
                 let e = h / 6.0 * (k1[i] - 2.0 * k2[i] + k3[i]);
-                let sc = opts.atol + opts.rtol * x[i].abs().max(xn[i].abs());
+                let sc = opts.atol_of(i) + opts.rtol * x[i].abs().max(xn[i].abs());
                 err += (e / sc).powi(2);
             }
             (err / n as f64).sqrt()
@@ -540,18 +629,9 @@ fn rosenbrock23<S: OdeSystem + ?Sized>(
         }
         if err <= 1.0 {
             let t_new = t + h;
-            while next_sample_time_le(sample_time(next_sample), t_new, t_end) {
-                let ts = sample_time(next_sample);
-                hermite((ts - t) / h, h, &x, &f0, &xn, &f2, &mut interp);
-                let keep_going = sample(ts, &interp);
-                next_sample += 1;
-                if !keep_going {
-                    stats.accepted_steps += 1;
-                    return Ok(stats);
-                }
-                if ts >= t_end {
-                    break;
-                }
+            if !samples.emit(t, h, &x, &f0, &xn, &f2, &mut sample) {
+                stats.accepted_steps += 1;
+                return Ok(stats);
             }
             t = t_new;
             x.copy_from_slice(&xn);
@@ -570,6 +650,267 @@ fn rosenbrock23<S: OdeSystem + ?Sized>(
         } else {
             stats.rejected_steps += 1;
             h *= (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
+            if h < 1e-14 * t.abs().max(1.0) {
+                return Err(DynamicsError::StepTooSmall { t_s: t });
+            }
+        }
+    }
+    Ok(stats)
+}
+
+/// ARK4(3)6L[2]SA of Kennedy & Carpenter (2003, Appl. Numer. Math. 44:139–181, Tables 4 and
+/// 5): abscissae, explicit and implicit (ESDIRK, γ = 1/4) stage coefficients (row i: a_i1 …
+/// a_i,i−1; the implicit diagonal is γ), the shared weights b and the embedded weights b̂.
+mod ark436 {
+    pub const GAMMA: f64 = 0.25;
+    pub const C: [f64; 6] = [0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0];
+    pub const AE: [[f64; 5]; 6] = [
+        [0.0; 5],
+        [0.5, 0.0, 0.0, 0.0, 0.0],
+        [13861.0 / 62500.0, 6889.0 / 62500.0, 0.0, 0.0, 0.0],
+        [
+            -116923316275.0 / 2393684061468.0,
+            -2731218467317.0 / 15368042101831.0,
+            9408046702089.0 / 11113171139209.0,
+            0.0,
+            0.0,
+        ],
+        [
+            -451086348788.0 / 2902428689909.0,
+            -2682348792572.0 / 7519795681897.0,
+            12662868775082.0 / 11960479115383.0,
+            3355817975965.0 / 11060851509271.0,
+            0.0,
+        ],
+        [
+            647845179188.0 / 3216320057751.0,
+            73281519250.0 / 8382639484533.0,
+            552539513391.0 / 3454668386233.0,
+            3354512671639.0 / 8306763924573.0,
+            4040.0 / 17871.0,
+        ],
+    ];
+    pub const AI: [[f64; 5]; 6] = [
+        [0.0; 5],
+        [0.25, 0.0, 0.0, 0.0, 0.0],
+        [8611.0 / 62500.0, -1743.0 / 31250.0, 0.0, 0.0, 0.0],
+        [
+            5012029.0 / 34652500.0,
+            -654441.0 / 2922500.0,
+            174375.0 / 388108.0,
+            0.0,
+            0.0,
+        ],
+        [
+            15267082809.0 / 155376265600.0,
+            -71443401.0 / 120774400.0,
+            730878875.0 / 902184768.0,
+            2285395.0 / 8070912.0,
+            0.0,
+        ],
+        [
+            82889.0 / 524892.0,
+            0.0,
+            15625.0 / 83664.0,
+            69875.0 / 102672.0,
+            -2260.0 / 8211.0,
+        ],
+    ];
+    pub const B: [f64; 6] = [
+        82889.0 / 524892.0,
+        0.0,
+        15625.0 / 83664.0,
+        69875.0 / 102672.0,
+        -2260.0 / 8211.0,
+        0.25,
+    ];
+    pub const B_HAT: [f64; 6] = [
+        4586570599.0 / 29645900160.0,
+        0.0,
+        178811875.0 / 945068544.0,
+        814220225.0 / 1159782912.0,
+        -3700637.0 / 11593932.0,
+        61727.0 / 225920.0,
+    ];
+}
+
+/// The additive pair of [`ark436`] on f = L·x + g with L = [`OdeSystem::linear_part`]:
+///   Z_1 = x;  (I − hγL)·Z_i = x + h·Σ_{j<i} (aE_ij·g(Z_j) + aI_ij·L·Z_j),  i = 2…6;
+///   x_new = x + h·Σ b_i·f(Z_i),  error = h·Σ (b_i − b̂_i)·f(Z_i),
+/// with g(Z) = f(Z) − L·Z, so each stage costs one right-hand side and a solve with the one
+/// matrix (I − hγL)⁻¹ of the step; f(x_new) is the next step's first stage and the sampling's
+/// end slope (6 right-hand sides per step, as Dormand–Prince). `fixed`: every step
+/// `max_step_s` long and accepted (tests of the order).
+#[allow(clippy::too_many_arguments)]
+fn ark43<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t0: f64,
+    x0: &[f64],
+    t_end: f64,
+    sample_dt: f64,
+    opts: &IntegratorOptions,
+    fixed: bool,
+    mut sample: impl FnMut(f64, &[f64]) -> bool,
+) -> Result<IntegrationStats, DynamicsError> {
+    use ark436::{AE, AI, B, B_HAT, C, GAMMA};
+    use nalgebra::DMatrix;
+    let n = x0.len();
+    let lin = sys
+        .linear_part()
+        .filter(|l| l.len() == n * n && l.iter().all(|v| v.is_finite()));
+    let matvec = |m: &[f64], v: &[f64], out: &mut [f64]| {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = m[i * n..(i + 1) * n].iter().zip(v).map(|(a, b)| a * b).sum();
+        }
+    };
+    let mut stats = IntegrationStats::default();
+    let mut x = x0.to_vec();
+    // f(Z_i), g(Z_i) = f − L·Z and L·Z_i of the six stages.
+    let mut f: Vec<Vec<f64>> = vec![vec![0.0; n]; 6];
+    let mut ge: Vec<Vec<f64>> = vec![vec![0.0; n]; 6];
+    let mut gi: Vec<Vec<f64>> = vec![vec![0.0; n]; 6];
+    let mut f_new = vec![0.0; n];
+    let mut rhs_v = vec![0.0; n];
+    let mut z = vec![0.0; n];
+    let mut xn = vec![0.0; n];
+    // (I − hγL)⁻¹ of the step, row-major, and the h it was formed for.
+    let mut minv = vec![0.0; n * n];
+    let mut minv_h = f64::NAN;
+    let mut t = t0;
+    sys.rhs(t, &x, &mut f[0])?;
+    stats.rhs_evaluations += 1;
+    if !sample(t, &x) {
+        return Ok(stats);
+    }
+    let mut samples = Sampler::new(t0, sample_dt, t_end, n);
+    let mut h = first_step(opts, fixed, t_end - t0);
+    let mut attempts = 0u64;
+    while t < t_end {
+        h = next_attempt(&mut attempts, opts, t, h, t_end)?;
+        if let Some(l) = &lin
+            && minv_h != h
+        {
+            let m = DMatrix::<f64>::from_fn(n, n, |i, j| {
+                f64::from(u8::from(i == j)) - h * GAMMA * l[i * n + j]
+            });
+            let Some(inv) = m.try_inverse() else {
+                return Err(DynamicsError::StepTooSmall { t_s: t });
+            };
+            for i in 0..n {
+                for j in 0..n {
+                    minv[i * n + j] = inv[(i, j)];
+                }
+            }
+            minv_h = h;
+        }
+        // Stage 1 at x: f(x) is known.
+        match &lin {
+            Some(l) => {
+                matvec(l, &x, &mut gi[0]);
+                for i in 0..n {
+                    ge[0][i] = f[0][i] - gi[0][i];
+                }
+            }
+            None => ge[0].copy_from_slice(&f[0]),
+        }
+        let mut bad = false;
+        for st in 1..6 {
+            for i in 0..n {
+                let mut acc = x[i];
+                for j in 0..st {
+                    acc += h * (AE[st][j] * ge[j][i] + AI[st][j] * gi[j][i]);
+                }
+                rhs_v[i] = acc;
+            }
+            if lin.is_some() {
+                matvec(&minv, &rhs_v, &mut z);
+            } else {
+                z.copy_from_slice(&rhs_v);
+            }
+            if z.iter().any(|v| !v.is_finite()) {
+                bad = true;
+                break;
+            }
+            let (head, tail) = f.split_at_mut(st);
+            let _ = head;
+            sys.rhs(t + C[st] * h, &z, &mut tail[0])?;
+            stats.rhs_evaluations += 1;
+            match &lin {
+                Some(l) => {
+                    matvec(l, &z, &mut gi[st]);
+                    for i in 0..n {
+                        ge[st][i] = f[st][i] - gi[st][i];
+                    }
+                }
+                None => ge[st].copy_from_slice(&f[st]),
+            }
+        }
+        let mut err = 0.0;
+        if !bad {
+            for i in 0..n {
+                let mut acc = x[i];
+                let mut e = 0.0;
+                for st in 0..6 {
+                    acc += h * B[st] * f[st][i];
+                    e += h * (B[st] - B_HAT[st]) * f[st][i];
+                }
+                xn[i] = acc;
+                rhs_v[i] = e;
+            }
+            // The estimate filtered by (I − hγL)⁻¹ (Hairer & Wanner, Solving ODEs II, §IV.8,
+            // eq. 8.20): the embedded b̂ is not stiffly accurate, so in the stiff components the
+            // raw difference overstates the error by ≈ h·|λ|·γ and would hold the step to the
+            // stiff time scale again.
+            if lin.is_some() {
+                matvec(&minv, &rhs_v, &mut z);
+            } else {
+                z.copy_from_slice(&rhs_v);
+            }
+            for i in 0..n {
+                let sc = opts.atol_of(i) + opts.rtol * x[i].abs().max(xn[i].abs());
+                err += (z[i] / sc).powi(2);
+            }
+            err = (err / n as f64).sqrt();
+        }
+        if fixed {
+            if bad || xn.iter().any(|v| !v.is_finite()) {
+                return Err(DynamicsError::NonFinite { t_s: t });
+            }
+            err = 0.0;
+        }
+        if bad || !err.is_finite() || xn.iter().any(|v| !v.is_finite()) {
+            stats.rejected_steps += 1;
+            h *= 0.25;
+            if h < 1e-14 * t.abs().max(1.0) {
+                return Err(DynamicsError::NonFinite { t_s: t });
+            }
+            continue;
+        }
+        if err <= 1.0 {
+            let t_new = t + h;
+            sys.rhs(t_new, &xn, &mut f_new)?;
+            stats.rhs_evaluations += 1;
+            if !samples.emit(t, h, &x, &f[0], &xn, &f_new, &mut sample) {
+                stats.accepted_steps += 1;
+                return Ok(stats);
+            }
+            t = t_new;
+            x.copy_from_slice(&xn);
+            f[0].copy_from_slice(&f_new);
+            stats.accepted_steps += 1;
+            if t >= t_end {
+                break;
+            }
+            h = if fixed {
+                opts.max_step_s
+            } else if err == 0.0 {
+                (h * 5.0).min(opts.max_step_s)
+            } else {
+                (h * (0.9 * err.powf(-0.25)).clamp(0.2, 5.0)).min(opts.max_step_s)
+            };
+        } else {
+            stats.rejected_steps += 1;
+            h *= (0.9 * err.powf(-0.25)).clamp(0.1, 0.9);
             if h < 1e-14 * t.abs().max(1.0) {
                 return Err(DynamicsError::StepTooSmall { t_s: t });
             }
@@ -676,5 +1017,178 @@ mod tests {
             "fast mode {} above its envelope {envelope}",
             y[2]
         );
+    }
+
+    /// Kennedy & Carpenter's tables satisfy the order conditions they were built for (rooted
+    /// trees to order 4, Hairer, Nørsett & Wanner I, §II.2): row sums equal c, the weights b
+    /// make each table and every explicit–implicit coupling of order 4, the embedded b̂ of
+    /// order 3. The rationals of the paper are 13-digit approximations: 1e-10.
+    #[test]
+    fn the_additive_tables_satisfy_their_order_conditions() {
+        use ark436::{AE, AI, B, B_HAT, C, GAMMA};
+        let ae = |i: usize, j: usize| if j < i { AE[i][j] } else { 0.0 };
+        let ai = |i: usize, j: usize| {
+            if j < i {
+                AI[i][j]
+            } else if j == i && i > 0 {
+                GAMMA
+            } else {
+                0.0
+            }
+        };
+        let tables: [&dyn Fn(usize, usize) -> f64; 2] = [&ae, &ai];
+        let tol = 1e-10;
+        for a in tables {
+            for (i, c) in C.iter().enumerate() {
+                let row: f64 = (0..6).map(|j| a(i, j)).sum();
+                assert!((row - c).abs() < tol, "row {i}: {row} vs c {c}");
+            }
+        }
+        let dot = |w: &[f64; 6], v: &dyn Fn(usize) -> f64| (0..6).map(|i| w[i] * v(i)).sum::<f64>();
+        for (w, order) in [(&B, 4), (&B_HAT, 3)] {
+            let mut conds: Vec<(f64, f64)> = vec![
+                (dot(w, &|_| 1.0), 1.0),
+                (dot(w, &|i| C[i]), 0.5),
+                (dot(w, &|i| C[i] * C[i]), 1.0 / 3.0),
+            ];
+            for a in tables {
+                conds.push((dot(w, &|i| (0..6).map(|j| a(i, j) * C[j]).sum()), 1.0 / 6.0));
+            }
+            if order == 4 {
+                conds.push((dot(w, &|i| C[i].powi(3)), 0.25));
+                for a in tables {
+                    conds.push((
+                        dot(w, &|i| C[i] * (0..6).map(|j| a(i, j) * C[j]).sum::<f64>()),
+                        0.125,
+                    ));
+                    conds.push((
+                        dot(w, &|i| (0..6).map(|j| a(i, j) * C[j] * C[j]).sum()),
+                        1.0 / 12.0,
+                    ));
+                    for a2 in tables {
+                        let inner = |j: usize| (0..6).map(|k| a2(j, k) * C[k]).sum::<f64>();
+                        conds.push((dot(w, &|i| (0..6).map(|j| a(i, j) * inner(j)).sum()), 1.0 / 24.0));
+                    }
+                }
+            }
+            for (k, (got, want)) in conds.iter().enumerate() {
+                assert!(
+                    (got - want).abs() < tol,
+                    "order {order}, condition {k}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// The unit circle x1 = cos t, x2 = sin t of x1′ = −x2·r², x2′ = x1·r² (r² = x1² + x2²), split
+    /// with an arbitrary linear part L = [[−3, 1], [−1, −2]] (f − L·x explicit): the splitting
+    /// is exact, so the fixed-step error after 2 s must fall as h⁴.
+    struct SplitCircle;
+    impl OdeSystem for SplitCircle {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+            let r2 = x[0] * x[0] + x[1] * x[1];
+            dx[0] = -x[1] * r2;
+            dx[1] = x[0] * r2;
+            Ok(())
+        }
+        fn linear_part(&self) -> Option<Vec<f64>> {
+            Some(vec![-3.0, 1.0, -1.0, -2.0])
+        }
+    }
+
+    #[test]
+    fn the_additive_method_converges_at_fourth_order() {
+        let err = |h: f64| {
+            let mut out = [0.0; 2];
+            let opts = IntegratorOptions {
+                max_step_s: h,
+                max_steps: (2.0 / h).ceil() as u64 + 2,
+                ..Default::default()
+            };
+            ark43(&SplitCircle, 0.0, &[1.0, 0.0], 2.0, 2.0, &opts, true, |_, x| {
+                out.copy_from_slice(x);
+                true
+            })
+            .unwrap();
+            (out[0] - 2f64.cos()).hypot(out[1] - 2f64.sin())
+        };
+        let (e1, e2) = (err(0.05), err(0.025));
+        let order = (e1 / e2).log2();
+        assert!(
+            (3.7..4.5).contains(&order),
+            "observed order {order} ({e1:e} → {e2:e})"
+        );
+    }
+
+    /// A slow 2 Hz oscillator (ζ = 0.02) pulled by a relaxing state z′ = −7500·(z − x), the
+    /// relaxation as fast as the paper's primary yaw damping (−7.5e3 1/s). Given that stiff
+    /// term as the linear part, the additive method's steps follow the 2 Hz mode: far fewer
+    /// than Dormand–Prince's, which must keep |λh| < 3.3, and it lands on the same state.
+    struct SlowWithStiffLinear;
+    const RELAX: f64 = 7500.0;
+    const W2: f64 = 2.0 * 2.0 * std::f64::consts::PI;
+    impl OdeSystem for SlowWithStiffLinear {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+            dx[0] = x[1];
+            dx[1] = -W2 * W2 * x[0] - 2.0 * 0.02 * W2 * x[1] + 10.0 * (x[2] - x[0]);
+            dx[2] = -RELAX * (x[2] - x[0]);
+            Ok(())
+        }
+        fn linear_part(&self) -> Option<Vec<f64>> {
+            Some(vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, RELAX, 0.0, -RELAX])
+        }
+    }
+
+    #[test]
+    fn the_additive_method_steps_over_a_stiff_linear_relaxation() {
+        let run = |method| {
+            let opts = IntegratorOptions {
+                method,
+                rtol: 1e-4,
+                atol: 1e-8,
+                ..Default::default()
+            };
+            let mut out = vec![0.0; 3];
+            let stats = integrate(
+                &SlowWithStiffLinear,
+                0.0,
+                &[1.0, 0.0, 0.0],
+                2.0,
+                2.0,
+                &opts,
+                |_, x| {
+                    out.copy_from_slice(x);
+                    true
+                },
+            )
+            .unwrap();
+            (stats, out)
+        };
+        let (imex, xi) = run(Method::ImexArk43);
+        let (dp, xd) = run(Method::DormandPrince54);
+        // Dormand–Prince is held near h = 3.3/7500 s: at least 2 s / 0.5 ms = 4 000 steps.
+        assert!(dp.accepted_steps > 4000, "{dp:?}");
+        assert!(imex.accepted_steps * 5 < dp.accepted_steps, "{imex:?} vs {dp:?}");
+        assert!((xi[0] - xd[0]).abs() < 1e-4, "{} vs {}", xi[0], xd[0]);
+    }
+
+    /// Per-state absolute tolerances must match the system's dimension.
+    #[test]
+    fn a_per_state_tolerance_of_the_wrong_length_is_refused_by_name() {
+        let opts = IntegratorOptions {
+            atol_per_state: Some(vec![1e-8; 3]),
+            ..Default::default()
+        };
+        let e = integrate(&TwoModes, 0.0, &[1.0, 0.0, 1.0, 0.0], 0.1, 0.1, &opts, |_, _| {
+            true
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("atol_per_state"), "{e}");
     }
 }
