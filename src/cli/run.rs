@@ -377,20 +377,28 @@ pub fn run_campaign(args: RunArgs) -> Result<(), CliError> {
     }
 }
 
-/// `railwear bench campaign`: wall time of examples/paper-full-scale.json and
-/// examples/regional-100000km.json (median of 3 and 1 runs), steps and time per step.
+/// `railwear bench campaign`: wall time of examples/paper-full-scale.json,
+/// examples/regional-100000km.json and the first 20 updates of
+/// examples/curved-line-100000km.json (median of 3, 1 and 1 runs), steps and time per step.
 pub fn bench() -> Result<(), CliError> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    for (name, reps) in [("paper-full-scale.json", 3), ("regional-100000km.json", 1)] {
+    for (name, reps, max_steps) in [
+        ("paper-full-scale.json", 3, None),
+        ("regional-100000km.json", 1, None),
+        ("curved-line-100000km.json", 1, Some(20)),
+    ] {
         let path = dir.join(name);
         let text = std::fs::read_to_string(&path).map_err(|e| CliError {
             message: format!("cannot read {}: {e}", path.display()),
             code: 2,
         })?;
-        let spec: CampaignSpec = serde_json::from_str(&text).map_err(|e| CliError {
+        let mut spec: CampaignSpec = serde_json::from_str(&text).map_err(|e| CliError {
             message: format!("{}: {e}", path.display()),
             code: 2,
         })?;
+        if let Some(m) = max_steps {
+            spec.simulation.max_steps = m;
+        }
         let mut times = Vec::new();
         let mut steps = 0;
         let mut status = String::new();
