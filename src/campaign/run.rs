@@ -196,6 +196,9 @@ pub(crate) struct ConditionWear {
     /// Integrated at the fixed step ([`Method::Rosenbrock2Fixed`]) in this step or in one
     /// before: from then on the condition is tried explicitly on [`STIFF_PROBE_STEPS`] only.
     pub(crate) fixed_step: bool,
+    /// The integrator's counters of the run that delivered the samples.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) stats: crate::dynamics::IntegrationStats,
 }
 
 /// Wear depth per metre run of the three profiles for one running condition: the dynamics
@@ -430,6 +433,7 @@ fn condition_wear(
         y_over_q_max,
         final_state,
         fixed_step: used_fixed || stiff,
+        stats: h.stats,
     })
 }
 
@@ -794,4 +798,34 @@ fn worn_profiles(
     };
     let (t, g, _) = setup.table(&worn, next)?;
     Ok((worn, moved, (t, g)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The curved line's R = 600 m condition (S1002/UIC60 1:40, 22 m/s, 120 mm cant) without
+    /// irregularity: the bogie settles into steady curving. The paper's primary yaw damping
+    /// puts an eigenvalue at −7.5e3 1/s (tests/dynamics_linear.rs), so an explicit method
+    /// (real stability bound |λh| ≤ 3.3) needs at least 2 s · 7.5e3 / 3.3 ≈ 4 545 steps here
+    /// (Dormand–Prince takes 4 548). The campaign takes the suspension implicitly: its steps
+    /// follow the bogie settling, not the dampers' relaxation (544 steps).
+    #[test]
+    fn a_steady_curve_is_not_held_to_the_suspension_time_scale() {
+        let text = include_str!("../../examples/curved-line-100000km.json");
+        let mut spec: CampaignSpec = serde_json::from_str(text).unwrap();
+        spec.simulation.irregularity_rms_mm = 0.0;
+        let setup = Setup::new(&spec).unwrap();
+        let (_, geo, _) = setup.table(&setup.new_profiles, 0).unwrap();
+        let cond = &setup.v.conditions[5];
+        assert!(matches!(cond.track, crate::dynamics::Track::Curve { radius_m, .. } if radius_m == 600.0));
+        let w = condition_wear(&setup, cond, &geo, 1, 5, None, false).unwrap();
+        let explicit_bound = (spec.simulation.settle_s + spec.simulation.time_per_step_s) * 7.5e3 / 3.3;
+        assert!(
+            (w.stats.accepted_steps as f64) < 0.5 * explicit_bound,
+            "{:?} against an explicit method's ≥ {explicit_bound:.0} steps",
+            w.stats
+        );
+        assert!(!w.fixed_step);
+    }
 }
