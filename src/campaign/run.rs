@@ -207,11 +207,16 @@ pub(crate) struct ConditionWear {
 /// wears the profiles at that patch's own position, spread over its own width.
 ///
 /// **Warm start.** The simulation starts from `warm`, the state this condition ended the
-/// previous step in (the vehicle runs on through the same kind of track; the profiles moved by
-/// at most one step's depth), and from the centred state (`simulation.initial_lateral_mm`) at
-/// step 1. Started centred on a worn flange, the wheelset struck the flank within 0.25 s and
-/// the integrators ran out of steps (R = 600 m after 313 km, issue 11); warm, the settling
-/// time only lets the bogie follow the small change of the profiles.
+/// previous step in, on the same track: each condition has one irregularity (seed
+/// (`simulation.seed`, condition)), and step k starts at the track position where step k − 1
+/// ended. So the bogie runs on through its track with profiles that moved by at most one
+/// step's depth, and step k records from its start, without settling. At step 1 (or without a
+/// stored state) it starts from the centred state (`simulation.initial_lateral_mm`) and
+/// settles for `simulation.settle_s` first. Started centred on a worn flange, the wheelset
+/// struck the flank within 0.25 s and the integrators ran out of steps (R = 600 m after
+/// 313 km, issue 11). A new track per step (before session 8) put the rails 0.7 mm RMS beside
+/// where the bogie stood, a transient that the tangent's slowest mode (−0.6 ± 9.9i 1/s) still
+/// carried at 55 % through the recorded second.
 fn condition_wear(
     setup: &Setup,
     cond: &ResolvedCondition,
@@ -227,12 +232,20 @@ fn condition_wear(
     let sim = &spec.simulation;
     let creep = spec.contact.creep_law.model(cond.speed_m_s)?;
     let law = ContactCreep::new(creep, &params)?;
+    // One track per condition, run on from update to update: update k starts where update
+    // k − 1 ended (the first ran settle_s + time_per_step_s, the later ones time_per_step_s).
+    let track_start_m = if step <= 1 {
+        0.0
+    } else {
+        cond.speed_m_s * (sim.settle_s + sim.time_per_step_s + f64::from(step - 2) * sim.time_per_step_s)
+    };
     let irregularity = (sim.irregularity_rms_mm > 0.0).then(|| IrregularitySpec {
         rms_m: sim.irregularity_rms_mm * 1e-3,
         wavelength_min_m: 3.0 / params.scale_alpha,
         wavelength_max_m: 30.0 / params.scale_alpha,
         components: 32,
-        seed: step_seed(sim.seed, step).wrapping_add(index as u64),
+        seed: step_seed(sim.seed, 1).wrapping_add(index as u64),
+        start_m: track_start_m,
     });
     let model = Model::new(
         params.clone(),
@@ -244,14 +257,17 @@ fn condition_wear(
     )
     .and_then(|m| m.with_flange_lubrication(spec.contact.flange_lubrication))
     .map_err(|e| dyn_error(step, e))?;
-    let x0 = match warm {
-        Some(w) if w.len() == model.dim() && w.iter().all(|v| v.is_finite()) => w.to_vec(),
+    // A warm start is where this condition's bogie ended the previous update, on the same
+    // track: it records from its start. A cold one (the first update, or a checkpoint without
+    // states) settles first.
+    let (x0, settle_s) = match warm {
+        Some(w) if w.len() == model.dim() && w.iter().all(|v| v.is_finite()) => (w.to_vec(), 0.0),
         _ => {
             let mut x0 = vec![0.0; model.dim()];
             for k in [0, 4, 8] {
                 x0[k] = sim.initial_lateral_mm * 1e-3;
             }
-            x0
+            (x0, sim.settle_s)
         }
     };
     let sspec = SimulationSpec {
@@ -259,7 +275,7 @@ fn condition_wear(
             speed_m_s: cond.speed_m_s,
         },
         initial_state: x0,
-        duration_s: sim.settle_s + sim.time_per_step_s,
+        duration_s: settle_s + sim.time_per_step_s,
         sample_dt_s: sim.sample_dt_s,
         integrator: IntegratorOptions {
             max_steps: MAX_INTEGRATOR_STEPS,
@@ -342,7 +358,7 @@ fn condition_wear(
         _ => setup.rail_body.weight(ds) / n_wheels,            // one roller per wheel
     };
     let min_spread = min_spread_mm(&params);
-    let t_start = sim.settle_s + 0.5 * sim.sample_dt_s;
+    let t_start = settle_s + 0.5 * sim.sample_dt_s;
     let mut recorded = 0usize;
     let mut y_over_q_max = SidePair {
         left: 0.0,
@@ -827,5 +843,44 @@ mod tests {
             w.stats
         );
         assert!(!w.fixed_step);
+    }
+
+    /// One track per condition, run on: update 2 starts where update 1 ended, on the same
+    /// track, so update 1 (settle 1 s + record 1 s, cold) followed by a warm update 2 (1 s)
+    /// ends in the state of one cold run of 3 s (settle 2 s + 1 s) over the same stretch, to
+    /// the integrator's tolerance. A track restarted under the warm bogie would put its
+    /// wheelsets 0.7 mm RMS (0.5 mm irregularity, two independent stretches) off, and leave
+    /// a transient through the recorded second.
+    #[test]
+    fn each_update_runs_on_where_the_previous_ended() {
+        let text = include_str!("../../examples/curved-line-100000km.json");
+        let spec: CampaignSpec = serde_json::from_str(text).unwrap();
+        let setup = Setup::new(&spec).unwrap();
+        let (_, geo, _) = setup.table(&setup.new_profiles, 0).unwrap();
+        let cond = &setup.v.conditions[0];
+        assert!(matches!(cond.track, crate::dynamics::Track::Tangent));
+        let w1 = condition_wear(&setup, cond, &geo, 1, 0, None, false).unwrap();
+        let w2 = condition_wear(&setup, cond, &geo, 2, 0, Some(&w1.final_state), false).unwrap();
+        let mut long = spec.clone();
+        long.simulation.settle_s = 2.0;
+        let setup_long = Setup::new(&long).unwrap();
+        let wl = condition_wear(&setup_long, &setup_long.v.conditions[0], &geo, 1, 0, None, false).unwrap();
+        // Displacement states (m, rad): even indices.
+        let gap = w2
+            .final_state
+            .iter()
+            .zip(&wl.final_state)
+            .step_by(2)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let moved = w1
+            .final_state
+            .iter()
+            .zip(&wl.final_state)
+            .step_by(2)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-6, "warm chain vs one run: {gap:e}");
+        assert!(moved > 1e-5, "the bogie moved {moved:e} over the last second");
     }
 }

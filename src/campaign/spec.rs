@@ -246,7 +246,9 @@ pub struct SimulationSettings {
     /// Simulated running per step and condition whose wear is recorded, s (default 1).
     #[serde(default = "d_time")]
     pub time_per_step_s: f64,
-    /// Running before recording starts (transient from the initial state), s (default 1).
+    /// Running before recording starts at a cold start (the first update: the transient from
+    /// the initial state), s (default 1). Later updates start where the previous one ended, on
+    /// the same track, and record from their start.
     #[serde(default = "d_settle")]
     pub settle_s: f64,
     /// Interval of the contact samples (one wear patch per wheel each), s (default 0.005).
@@ -257,7 +259,8 @@ pub struct SimulationSettings {
     #[serde(default)]
     pub initial_lateral_mm: f64,
     /// RMS lateral track (roller) irregularity, mm (default 0: none). Its phases come from
-    /// (`seed`, step), so each step sees a different deterministic track.
+    /// (`seed`, condition): each condition runs on one deterministic track, each update on
+    /// the stretch after the previous update's.
     #[serde(default)]
     pub irregularity_rms_mm: f64,
     /// Seed of the per-step randomness.

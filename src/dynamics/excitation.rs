@@ -24,6 +24,11 @@ pub struct IrregularitySpec {
     pub components: u32,
     /// RNG seed for the phases. Default 1.
     pub seed: u64,
+    /// Track position at which the run starts, m: the run sees y_t(s + start_m), so a run
+    /// that starts where another ended with the same seed continues on the same track.
+    /// Default 0.
+    #[serde(default)]
+    pub start_m: f64,
 }
 
 impl Default for IrregularitySpec {
@@ -34,6 +39,7 @@ impl Default for IrregularitySpec {
             wavelength_max_m: 30.0,
             components: 32,
             seed: 1,
+            start_m: 0.0,
         }
     }
 }
@@ -50,6 +56,7 @@ impl IrregularitySpec {
             1e4,
             "m",
         )?;
+        check_range("start_m", self.start_m, -1e12, 1e12, "m")?;
         if self.components == 0 || self.components > 1000 {
             return Err(FieldError::new(
                 "components",
@@ -66,6 +73,7 @@ pub struct TrackIrregularity {
     wavenumbers: Vec<f64>,
     phases: Vec<f64>,
     amplitude_m: f64,
+    start_m: f64,
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a small, well-mixed deterministic generator.
@@ -97,11 +105,14 @@ impl TrackIrregularity {
             wavenumbers,
             phases,
             amplitude_m: spec.rms_m * (2.0 / n as f64).sqrt(),
+            start_m: spec.start_m,
         })
     }
 
-    /// Lateral alignment y_t (m) and its slope dy_t/ds (rad) at track position `s_m`.
+    /// Lateral alignment y_t (m) and its slope dy_t/ds (rad) at run distance `s_m` (track
+    /// position `s_m` + [`IrregularitySpec::start_m`]).
     pub fn eval(&self, s_m: f64) -> (f64, f64) {
+        let s_m = s_m + self.start_m;
         let mut y = 0.0;
         let mut dy = 0.0;
         for (k, p) in self.wavenumbers.iter().zip(&self.phases) {
