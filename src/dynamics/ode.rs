@@ -42,8 +42,10 @@ pub trait OdeSystem {
 
 /// Which integrator. The explicit methods are limited by the stiffest mode (on the paper's
 /// bogie the primary yaw damping, 2d²C_px/I_z ≈ 4.7e3 1/s, and at low speed the creep
-/// damping ∝ f/(mV)); [`Method::Rosenbrock23`] is then much faster (e.g. ~20× for the 1/5 rig
-/// at 0.5 m/s), the explicit ones when the flanges are hit often.
+/// damping ∝ f/(mV)); [`Method::ImexArk43`] takes the linear suspension implicitly and is
+/// the campaign's method (2.4–8× fewer steps on its conditions), [`Method::Rosenbrock23`] takes
+/// the whole Jacobian implicitly (e.g. ~20× faster for the 1/5 rig at 0.5 m/s), and the
+/// explicit ones are fastest when the flanges are hit often (the paper's 52 m/s hunting).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
