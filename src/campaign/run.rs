@@ -865,21 +865,16 @@ mod tests {
         long.simulation.settle_s = 2.0;
         let setup_long = Setup::new(&long).unwrap();
         let wl = condition_wear(&setup_long, &setup_long.v.conditions[0], &geo, 1, 0, None, false).unwrap();
-        // Displacement states (m, rad): even indices.
-        let gap = w2
-            .final_state
-            .iter()
-            .zip(&wl.final_state)
-            .step_by(2)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let moved = w1
-            .final_state
-            .iter()
-            .zip(&wl.final_state)
-            .step_by(2)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        // Largest difference of the displacement states (m, rad): even indices.
+        let apart = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .step_by(2)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        let gap = apart(&w2.final_state, &wl.final_state);
+        let moved = apart(&w1.final_state, &wl.final_state);
         assert!(gap < 1e-6, "warm chain vs one run: {gap:e}");
         assert!(moved > 1e-5, "the bogie moved {moved:e} over the last second");
     }
