@@ -1,7 +1,7 @@
 //! Wear of one 81×81 FASTSIM patch: `PatchWear::compute` + `WearAccumulator::add_patch`
 //! (the campaign loop does this ~2 × time samples per step). Target: a few µs. And the
-//! campaign's `add_patch_spread` (24 Hann-weighted shifted copies of the strips), twice per
-//! patch and sample.
+//! campaign's `add_patch_spread` (the strips on the cells, convolved with a Hann kernel), twice
+//! per patch and sample.
 //! And one profile update (`apply_wear`, once per profile per step) with and without the mate's
 //! tool closing (`UpdateOptions::tool_radius_mm`, UIC60's 13 mm): on a tread band it can cut
 //! (the placements are tested, nothing moves) and on a narrow flank band it cannot (lifted and
@@ -47,8 +47,8 @@ fn bench(c: &mut Criterion) {
         });
     }
     // The campaign's spreading (run.rs: every patch of every sample, wheel and rail): the patch's
-    // strips as 24 Hann-weighted shifted copies over ± max(2b, 2 mm)·cos δ, on the tread and on
-    // a 70° flank.
+    // strips on the cells, convolved with a Hann kernel of half-width max(2b, 2 mm)·cos δ, on the
+    // tread and on a 70° flank.
     pw.compute(&field, 30.0, &WearModel::Kth(Kth::default())).unwrap();
     for (case, y, angle) in [("tread", 0.5, 0.03), ("flank", -38.0, 1.22)] {
         let spread = 8.0f64.max(2.0) * f64::cos(angle);

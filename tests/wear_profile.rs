@@ -541,3 +541,67 @@ fn repeated_updates_on_a_steep_flank_do_not_grow_roughness() {
     eprintln!("largest point-to-point angle on the flank: new {kink0:.2}°, after 60 updates {kink:.2}°");
     assert!(kink < 3.0, "{kink}° (new {kink0}°)");
 }
+
+/// Mean and variance (mm, mm²) of a depth distribution on its grid.
+fn moments(acc: &WearAccumulator) -> (f64, f64) {
+    let (d, y) = (acc.depths_mm(), acc.grid_y_mm());
+    let m0: f64 = d.iter().sum();
+    let m1: f64 = d.iter().zip(&y).map(|(d, y)| d * y).sum::<f64>() / m0;
+    let m2: f64 = d.iter().zip(&y).map(|(d, y)| d * (y - m1).powi(2)).sum::<f64>() / m0;
+    (m1, m2)
+}
+
+#[test]
+fn spreading_is_a_convolution_that_keeps_the_area_and_adds_the_kernels_variance() {
+    // A convolution keeps ∫depth dy and the mean, and adds the kernel's variance to the
+    // distribution's: for the Hann kernel cos²(πu/2S) on |u| < S, σ² = S²(1/3 − 2/π²).
+    let p = s1002();
+    let pw = patch(0.002, 0.001, 3.0); // spin: strip depths asymmetric across the patch
+    for (y, angle, spread) in [(0.5, 0.03, 8.0), (-38.0, 1.22, 2.7), (3.0, 0.0, 0.35)] {
+        let (mut bare, mut spread_acc) = (acc_for(&p), acc_for(&p));
+        bare.add_patch(y, angle, &pw, LateralSense::Same, 1.0).unwrap();
+        spread_acc
+            .add_patch_spread(y, angle, &pw, LateralSense::Same, 1.0, spread)
+            .unwrap();
+        let area = bare.integral_mm2();
+        assert!(
+            (spread_acc.integral_mm2() - area).abs() <= 1e-12 * area,
+            "{y}: area"
+        );
+        let ((m_b, v_b), (m_s, v_s)) = (moments(&bare), moments(&spread_acc));
+        assert!((m_s - m_b).abs() < 1e-9, "{y}: mean {m_b} → {m_s}");
+        let kernel = spread * spread * (1.0 / 3.0 - 2.0 / std::f64::consts::PI.powi(2));
+        // The kernel is sampled at the 0.1 mm cells: its variance is the continuous one to
+        // O(h²/12) = 8e-4 mm².
+        assert!(
+            (v_s - v_b - kernel).abs() < 1e-3 + 1e-3 * kernel,
+            "{y}: variance {v_b} + {kernel} ≠ {v_s}"
+        );
+        assert!(
+            spread_acc.max_depth_mm() < bare.max_depth_mm(),
+            "{y}: peak must fall"
+        );
+        assert!(
+            spread_acc.depths_mm().iter().all(|&d| d >= 0.0),
+            "{y}: no negative depth"
+        );
+    }
+}
+
+#[test]
+fn spreading_past_the_end_of_the_grid_counts_what_leaves_it() {
+    // Wear the kernel carries past the grid's last cell is lost from the grid but counted:
+    // grid + outside = the whole patch, as for the unspread placement.
+    let p = s1002();
+    let pw = patch(0.004, 0.0, 0.0);
+    let (_, y_max) = p.y_range();
+    let mut bare = WearAccumulator::new(-20.0, 40.0, 0.1).unwrap();
+    bare.add_patch(0.0, 0.0, &pw, LateralSense::Same, 1.0).unwrap();
+    let whole = bare.integral_mm2();
+    let mut edge = WearAccumulator::for_profile(&p, 0.1).unwrap();
+    edge.add_patch_spread(y_max - 2.0, 0.0, &pw, LateralSense::Same, 1.0, 8.0)
+        .unwrap();
+    assert!(edge.outside_mm2() > 0.1 * whole, "the case must leave the grid");
+    let sum = edge.integral_mm2() + edge.outside_mm2();
+    assert!((sum - whole).abs() <= 1e-12 * whole, "{sum} vs {whole}");
+}

@@ -26,8 +26,6 @@ use crate::profile::Profile;
 
 /// Largest number of grid cells of an accumulator.
 pub const MAX_GRID_CELLS: usize = 1_000_000;
-/// Number of shifted copies by which [`WearAccumulator::add_patch_spread`] spreads a patch.
-pub const SPREAD_SHIFTS: usize = 24;
 /// Default grid spacing, mm.
 pub const DEFAULT_SPACING_MM: f64 = 0.1;
 
@@ -351,13 +349,17 @@ impl WearAccumulator {
     }
 
     /// [`WearAccumulator::add_patch`] with the patch's depth spread by a Hann (raised-cosine)
-    /// kernel of full width 2·`spread_mm` (profile y, ≥ 0; standard deviation 0.36·spread, about
-    /// that of a box of width spread): the convolution of the strip distribution with the
-    /// kernel, evaluated as [`SPREAD_SHIFTS`] shifted copies weighted by the kernel, so
-    /// ∫depth dy is kept exactly. With the patch's own width (2b·cos δ) no wear feature is
-    /// narrower than the patch that made it, which ties the smoothing of the profile update to
-    /// the patch size (DESIGN.md §3, "Wear"); the smooth kernel, unlike a box, leaves no
-    /// strip-scale steps whose curvature the next contact search would read.
+    /// kernel of full width 2·`spread_mm` (profile y, ≥ 0; standard deviation
+    /// spread·√(1/3 − 2/π²) = 0.36·spread, about that of a box of width spread). The strips are
+    /// first placed on the grid's cells as by `add_patch`, then that cell distribution is
+    /// convolved with the kernel sampled at the cell spacing h and normalised to sum 1, so
+    /// ∫depth dy is kept exactly (what leaves the grid is counted in
+    /// [`WearAccumulator::outside_mm2`]). A spread narrower than one cell places the strips
+    /// unspread. With the patch's own width (2b·cos δ) no wear feature is narrower than the
+    /// patch that made it, which ties the smoothing of the profile update to the patch size
+    /// (DESIGN.md §3, "Wear"); the smooth kernel, unlike a box, leaves no strip-scale steps
+    /// whose curvature the next contact search would read. Allocates two buffers of the
+    /// patch's and the kernel's width.
     pub fn add_patch_spread(
         &mut self,
         contact_y_mm: f64,
@@ -400,29 +402,80 @@ impl WearAccumulator {
         };
         let c = 1e3 * contact_angle_rad.cos() * sigma; // m along the tangent → mm of profile y
         let scale = 1e3 * weight; // m → mm, × passages
-        let shifts = if spread_mm > 0.0 { SPREAD_SHIFTS } else { 1 };
-        // Hann weights at the midpoints of `shifts` equal intervals of [−spread, spread]; they
-        // sum to 1 (the discrete sum of cos² over symmetric midpoints is exactly half).
-        let inv = 1.0 / shifts as f64;
-        for k in 0..shifts {
-            let (off, share) = if shifts == 1 {
-                (0.0, 1.0)
-            } else {
-                let u = (k as f64 + 0.5) * inv * 2.0 - 1.0; // −1 … 1
-                let c = (0.5 * std::f64::consts::PI * u).cos();
-                (u * spread_mm, 2.0 * inv * c * c)
-            };
-            for ((&s, &d), &w) in patch
-                .strip_y_m()
-                .iter()
-                .zip(patch.depths_m())
-                .zip(patch.strip_width_m())
-            {
-                if d != 0.0 {
-                    let half = 0.5 * w * c.abs();
-                    let yc = contact_y_mm + s * c + off;
-                    self.place(yc - half, yc + half, d * scale * share);
+        // Each strip with depth: (lower y, upper y, depth) on the profile, mm.
+        let strips = patch
+            .strip_y_m()
+            .iter()
+            .zip(patch.depths_m())
+            .zip(patch.strip_width_m())
+            .filter(|&((_, &d), _)| d != 0.0)
+            .map(|((&s, &d), &w)| {
+                let half = 0.5 * w * c.abs();
+                let yc = contact_y_mm + s * c;
+                (yc - half, yc + half, d * scale)
+            });
+        let h = self.spacing_mm;
+        let m = (spread_mm / h).floor() as usize; // kernel half-width, cells
+        if m == 0 {
+            for (a, b, v) in strips {
+                self.place(a, b, v);
+            }
+            return Ok(());
+        }
+        // 1. The strips on the cells of a local window (cell index base + i), not clipped.
+        let inv_h = 1.0 / h;
+        let cell = |y: f64| (y - self.y0_mm) * inv_h + 0.5;
+        let (lo, hi) = strips
+            .clone()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b, _)| {
+                (lo.min(cell(a)), hi.max(cell(b)))
+            });
+        if lo >= hi {
+            return Ok(());
+        }
+        let base = lo.floor();
+        let mut bins = vec![0.0; (hi.ceil() - base) as usize];
+        for (a, b, v) in strips {
+            let (ua, ub) = (cell(a) - base, cell(b) - base);
+            let (ka, kb) = (ua as usize, (ub.ceil() as usize).min(bins.len()));
+            for (k, bin) in bins.iter_mut().enumerate().take(kb).skip(ka) {
+                let covered = ub.min(k as f64 + 1.0) - ua.max(k as f64);
+                if covered > 0.0 {
+                    *bin += v * covered;
                 }
+            }
+        }
+        // 2. The kernel at cell offsets −m … m, normalised to sum 1.
+        let mut kernel: Vec<f64> = (0..=2 * m)
+            .map(|j| {
+                (0.5 * std::f64::consts::PI * (j as f64 - m as f64) * h / spread_mm)
+                    .cos()
+                    .powi(2)
+            })
+            .collect();
+        let total: f64 = kernel.iter().sum();
+        for w in &mut kernel {
+            *w /= total;
+        }
+        // 3. Bin i (cell base + i) spreads onto cells base + i − m … base + i + m.
+        let n = self.depth_mm.len() as f64;
+        let len = kernel.len() as f64;
+        for (i, &v) in bins.iter().enumerate() {
+            if v == 0.0 {
+                continue;
+            }
+            let start = base + i as f64 - m as f64; // cell of kernel[0]
+            let j0 = (-start).clamp(0.0, len) as usize;
+            let j1 = (n - start).clamp(j0 as f64, len) as usize;
+            if j1 > j0 {
+                let k0 = (start + j0 as f64) as usize;
+                for (d, &w) in self.depth_mm[k0..k0 + j1 - j0].iter_mut().zip(&kernel[j0..j1]) {
+                    *d += v * w;
+                }
+            }
+            if j0 > 0 || j1 < kernel.len() {
+                let off: f64 = kernel[..j0].iter().chain(&kernel[j1..]).sum();
+                self.outside_mm2 += v * off * h;
             }
         }
         Ok(())
