@@ -28,6 +28,10 @@ use crate::wear::{
     Body, LateralSense, PatchWear, StepControl, UpdateOptions, WearAccumulator, apply_wear_recorded,
 };
 
+/// Run distance beyond each end of an update's stretch over which the irregularity is
+/// tabulated, m: more than any bogie's half wheelbase.
+const IRREGULARITY_MARGIN_M: f64 = 10.0;
+
 /// Relative tolerance of the campaign's dynamics ([`Method::ImexArk43`], falling back to
 /// [`Method::Rosenbrock23`] and [`Method::Rosenbrock2Fixed`]). 1e-5 instead of the analyses'
 /// 1e-6 (measured with Dormand–Prince 5(4), the campaign's method before issue 11's speed-up): on a
@@ -256,7 +260,13 @@ fn condition_wear(
         irregularity.as_ref(),
     )
     .and_then(|m| m.with_flange_lubrication(spec.contact.flange_lubrication))
-    .map_err(|e| dyn_error(step, e))?;
+    .map_err(|e| dyn_error(step, e))?
+    // The stretch this update runs over, with room for the wheelsets ahead of and behind the
+    // bogie's centre: read from a table rather than summed at every right-hand side.
+    .with_irregularity_tabulated(
+        -IRREGULARITY_MARGIN_M,
+        cond.speed_m_s * (sim.settle_s + sim.time_per_step_s) + IRREGULARITY_MARGIN_M,
+    );
     // A warm start is where this condition's bogie ended the previous update, on the same
     // track: it records from its start. A cold one (the first update, or a checkpoint without
     // states) settles first.

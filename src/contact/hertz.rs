@@ -357,11 +357,13 @@ impl HertzShape {
         }
         let (g, f, d) = self.eval(rho);
         let sum = a1 + b1;
-        let major = f * (n / (e_star * sum)).cbrt();
+        let c = (n / (e_star * sum)).cbrt();
+        let major = f * c;
         let minor = g * major;
         // The major axis lies along the direction of the smaller curvature.
         let (a, b) = if a1 <= b1 { (major, minor) } else { (minor, major) };
-        let approach = d * n.powf(2.0 / 3.0) * sum.cbrt() / e_star.powf(2.0 / 3.0);
+        // d·(n/E*)^⅔·(A+B)^⅓ = d·c²·(A+B), with one cube root for both.
+        let approach = d * c * c * sum;
         let pmax = if n > 0.0 {
             1.5 * n / (std::f64::consts::PI * a * b)
         } else {

@@ -67,14 +67,32 @@ impl IrregularitySpec {
     }
 }
 
-/// A built irregularity: wavenumbers, phases and amplitude (allocated once).
+/// A built irregularity: wavenumbers, phases and amplitude (allocated once), and optionally a
+/// table of it over a stretch ([`TrackIrregularity::tabulate`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackIrregularity {
     wavenumbers: Vec<f64>,
     phases: Vec<f64>,
     amplitude_m: f64,
     start_m: f64,
+    table: Option<Table>,
 }
+
+/// y_t, y_t′ and y_t″ at nodes `ds_m` apart from run distance `s0_m`.
+#[derive(Debug, Clone, PartialEq)]
+struct Table {
+    s0_m: f64,
+    ds_m: f64,
+    nodes: Vec<[f64; 3]>,
+}
+
+/// Nodes per shortest wavelength of a [`TrackIrregularity::tabulate`] table: k·Δs = 2π/64, so
+/// the cubic Hermite interpolant's error is at most (kΔs)⁴/384 = 2.4e-7 of the amplitude sum,
+/// in y_t and in its slope alike.
+pub const TABLE_NODES_PER_WAVELENGTH: f64 = 64.0;
+
+/// Largest number of nodes [`TrackIrregularity::tabulate`] builds (beyond it, the sum is kept).
+pub const MAX_TABLE_NODES: usize = 1_000_000;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a small, well-mixed deterministic generator.
 fn splitmix64(state: &mut u64) -> u64 {
@@ -106,21 +124,65 @@ impl TrackIrregularity {
             phases,
             amplitude_m: spec.rms_m * (2.0 / n as f64).sqrt(),
             start_m: spec.start_m,
+            table: None,
         })
+    }
+
+    /// Tabulate y_t, y_t′ and y_t″ over run distances `s_lo_m` … `s_hi_m` (m) at
+    /// [`TABLE_NODES_PER_WAVELENGTH`] nodes per shortest wavelength, so that [`Self::eval`]
+    /// reads two cubic Hermite interpolants there instead of summing every component (a
+    /// simulation evaluates the alignment six times per step and wheelset). Outside the stretch,
+    /// or when it would need more than [`MAX_TABLE_NODES`] nodes, the sum is kept.
+    pub fn tabulate(&mut self, s_lo_m: f64, s_hi_m: f64) {
+        let k_max = self.wavenumbers.iter().fold(0.0f64, |m, &k| m.max(k));
+        let ds_m = std::f64::consts::TAU / k_max / TABLE_NODES_PER_WAVELENGTH;
+        let n = ((s_hi_m - s_lo_m) / ds_m).ceil() + 1.0;
+        if !(n.is_finite() && n >= 2.0 && n <= MAX_TABLE_NODES as f64) {
+            self.table = None;
+            return;
+        }
+        let nodes = (0..n as usize)
+            .map(|i| self.sum(s_lo_m + i as f64 * ds_m))
+            .collect();
+        self.table = Some(Table {
+            s0_m: s_lo_m,
+            ds_m,
+            nodes,
+        });
+    }
+
+    /// y_t, y_t′ and y_t″ at run distance `s_m` from the sum of the components.
+    fn sum(&self, s_m: f64) -> [f64; 3] {
+        let s_m = s_m + self.start_m;
+        let (mut y, mut dy, mut d2y) = (0.0, 0.0, 0.0);
+        for (k, p) in self.wavenumbers.iter().zip(&self.phases) {
+            let (sn, cs) = (k * s_m + p).sin_cos();
+            y += cs;
+            dy -= k * sn;
+            d2y -= k * k * cs;
+        }
+        let a = self.amplitude_m;
+        [a * y, a * dy, a * d2y]
     }
 
     /// Lateral alignment y_t (m) and its slope dy_t/ds (rad) at run distance `s_m` (track
     /// position `s_m` + [`IrregularitySpec::start_m`]).
     pub fn eval(&self, s_m: f64) -> (f64, f64) {
-        let s_m = s_m + self.start_m;
-        let mut y = 0.0;
-        let mut dy = 0.0;
-        for (k, p) in self.wavenumbers.iter().zip(&self.phases) {
-            let (sn, cs) = (k * s_m + p).sin_cos();
-            y += cs;
-            dy -= k * sn;
+        if let Some(t) = &self.table {
+            let u = (s_m - t.s0_m) / t.ds_m;
+            if u >= 0.0 && u < (t.nodes.len() - 1) as f64 {
+                let i = u as usize;
+                let (a, b) = (t.nodes[i], t.nodes[i + 1]);
+                let [h00, h10, h01, h11] = crate::profile::ops::hermite_basis(u - i as f64);
+                let h = t.ds_m;
+                return (
+                    h00 * a[0] + h10 * h * a[1] + h01 * b[0] + h11 * h * b[1],
+                    h00 * a[1] + h10 * h * a[2] + h01 * b[1] + h11 * h * b[2],
+                );
+            }
         }
-        (self.amplitude_m * y, self.amplitude_m * dy)
+        let [y, dy, _] = self.sum(s_m);
+        (y, dy)
     }
 }
 
@@ -230,6 +292,36 @@ mod tests {
             .field,
             "components"
         );
+    }
+
+    /// The table reads what the sum gives: within (kΔs)⁴/384 = 2.4e-7 of the amplitude sum
+    /// N·A (the cubic Hermite interpolant's bound at 64 nodes per shortest wavelength), exactly
+    /// at its nodes, and bit for bit the sum outside its stretch.
+    #[test]
+    fn a_tabulated_irregularity_reads_the_sum() {
+        let spec = IrregularitySpec {
+            start_m: 12_345.6,
+            ..IrregularitySpec::default()
+        };
+        let exact = TrackIrregularity::new(&spec).unwrap();
+        let mut table = exact.clone();
+        table.tabulate(-2.0, 80.0);
+        let n = f64::from(spec.components);
+        let amp = exact.amplitude_m * n;
+        let k_max = 2.0 * std::f64::consts::PI / spec.wavelength_min_m;
+        let (mut worst_y, mut worst_dy) = (0.0f64, 0.0f64);
+        for i in 0..=20_000 {
+            let s = -2.0 + 82.0 * i as f64 / 20_000.0 - 1e-9;
+            let (y0, d0) = exact.eval(s);
+            let (y1, d1) = table.eval(s);
+            worst_y = worst_y.max((y1 - y0).abs() / amp);
+            worst_dy = worst_dy.max((d1 - d0).abs() / (amp * k_max));
+        }
+        assert!(worst_y < 2.4e-7 && worst_dy < 2.4e-7, "{worst_y:e} {worst_dy:e}");
+        assert!(worst_y > 0.0, "the table must be read");
+        for s in [-2.5, 80.5, 1e4] {
+            assert_eq!(table.eval(s), exact.eval(s), "s = {s}");
+        }
     }
 
     /// Distance is the integral of speed (trapezoid rule is exact for a linear ramp).

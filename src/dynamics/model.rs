@@ -217,6 +217,15 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         })
     }
 
+    /// The same model with its irregularity tabulated over run distances `s_lo_m` … `s_hi_m`
+    /// (m; [`TrackIrregularity::tabulate`]); without an irregularity, unchanged.
+    pub fn with_irregularity_tabulated(mut self, s_lo_m: f64, s_hi_m: f64) -> Self {
+        if let Some(ir) = &mut self.irregularity {
+            ir.tabulate(s_lo_m, s_hi_m);
+        }
+        self
+    }
+
     /// The same model with the flange lubricated ([`FlangeLubrication`]; `None`: dry).
     pub fn with_flange_lubrication(
         mut self,

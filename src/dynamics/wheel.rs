@@ -141,7 +141,7 @@ fn solve_normal(
     if n == 1 {
         out[0] = q / w[0];
         let z = if pre[0].stiff > 0.0 {
-            set[0].gap_m + (out[0] / pre[0].stiff).powf(2.0 / 3.0)
+            set[0].gap_m + (out[0] / pre[0].stiff).cbrt().powi(2)
         } else {
             0.0
         };
@@ -158,7 +158,7 @@ fn solve_normal(
         )
         .into());
     }
-    let mut z = set[j].gap_m + (q / (w[j] * pre[j].stiff)).powf(2.0 / 3.0);
+    let mut z = set[j].gap_m + (q / (w[j] * pre[j].stiff)).cbrt().powi(2);
     for _ in 0..100 {
         let (mut f, mut df) = (-q, 0.0);
         for i in 0..n {
@@ -227,7 +227,7 @@ pub(crate) fn wheel_loads<C: CreepForceLaw>(
             .into());
         }
         let stiff = match shape.compliance(0.5 * a2, 0.5 * b2, e_star) {
-            Some(k) if k > 0.0 => (cs / k).powf(1.5),
+            Some(k) if k > 0.0 => (cs / k) * (cs / k).sqrt(),
             _ => 0.0,
         };
         *p = Pre {
