@@ -803,13 +803,23 @@ fn worn_profiles(
             message: e.to_string(),
         })
     };
-    let (left, left_moved) = wear("left", &profiles.left, &rate.left)?;
-    let (right, right_moved) = wear("right", &profiles.right, &rate.right)?;
-    let (rail, rail_moved) = if setup.spec.wear.wear_rail {
-        wear(setup.rail_name(), &profiles.rail, &rate.rail)?
-    } else {
-        (profiles.rail.clone(), None)
-    };
+    // The three updates are independent: in parallel, their errors reported in this order.
+    let (l, (r, rail)) = rayon::join(
+        || wear("left", &profiles.left, &rate.left),
+        || {
+            rayon::join(
+                || wear("right", &profiles.right, &rate.right),
+                || {
+                    if setup.spec.wear.wear_rail {
+                        wear(setup.rail_name(), &profiles.rail, &rate.rail)
+                    } else {
+                        Ok((profiles.rail.clone(), None))
+                    }
+                },
+            )
+        },
+    );
+    let ((left, left_moved), (right, right_moved), (rail, rail_moved)) = (l?, r?, rail?);
     let worn = Sides {
         left,
         right,
@@ -833,9 +843,10 @@ mod tests {
     /// The curved line's R = 600 m condition (S1002/UIC60 1:40, 22 m/s, 120 mm cant) without
     /// irregularity: the bogie settles into steady curving. The paper's primary yaw damping
     /// puts an eigenvalue at −7.5e3 1/s (tests/dynamics_linear.rs), so an explicit method
-    /// (real stability bound |λh| ≤ 3.3) needs at least 2 s · 7.5e3 / 3.3 ≈ 4 545 steps here
-    /// (Dormand–Prince takes 4 548). The campaign takes the suspension implicitly: its steps
-    /// follow the bogie settling, not the dampers' relaxation (544 steps).
+    /// (real stability bound |λh| ≤ 3.3) needs at least (settle + record) · 7.5e3 / 3.3 steps here:
+    /// 3 409 for the example's 1.5 s (Dormand–Prince took 4 548 for 2 s). The campaign takes the
+    /// suspension implicitly: its steps follow the bogie settling, not the dampers' relaxation
+    /// (494 steps).
     #[test]
     fn a_steady_curve_is_not_held_to_the_suspension_time_scale() {
         let text = include_str!("../../examples/curved-line-100000km.json");
@@ -856,9 +867,9 @@ mod tests {
     }
 
     /// One track per condition, run on: update 2 starts where update 1 ended, on the same
-    /// track, so update 1 (settle 1 s + record 1 s, cold) followed by a warm update 2 (1 s)
-    /// ends in the state of one cold run of 3 s (settle 2 s + 1 s) over the same stretch, to
-    /// the integrator's tolerance. A track restarted under the warm bogie would put its
+    /// track, so update 1 (settle S + record T, cold) followed by a warm update 2 (T) ends in
+    /// the state of one cold run (settle S + T, record T) over the same stretch, to the
+    /// integrator's tolerance (the example: S = 1 s, T = 0.5 s). A track restarted under the warm bogie would put its
     /// wheelsets 0.7 mm RMS (0.5 mm irregularity, two independent stretches) off, and leave
     /// a transient through the recorded second.
     #[test]
@@ -872,7 +883,7 @@ mod tests {
         let w1 = condition_wear(&setup, cond, &geo, 1, 0, None, false).unwrap();
         let w2 = condition_wear(&setup, cond, &geo, 2, 0, Some(&w1.final_state), false).unwrap();
         let mut long = spec.clone();
-        long.simulation.settle_s = 2.0;
+        long.simulation.settle_s = spec.simulation.settle_s + spec.simulation.time_per_step_s;
         let setup_long = Setup::new(&long).unwrap();
         let wl = condition_wear(&setup_long, &setup_long.v.conditions[0], &geo, 1, 0, None, false).unwrap();
         // Largest difference of the displacement states (m, rad): even indices.
