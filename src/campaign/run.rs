@@ -19,7 +19,7 @@ use crate::contact::fastsim::{Fastsim, FastsimInput, Grid, TractionBound};
 use crate::dynamics::adapters::{ContactCreep, TableGeometry};
 use crate::dynamics::{
     Configuration, DynamicsError, IntegratorOptions, IrregularitySpec, Method, Model, SimulationSpec,
-    SpeedProgram, WheelSide, simulate,
+    SpeedProgram, WheelContact, WheelSide, simulate,
 };
 use crate::geometry::ContactTable;
 use crate::profile::{Profile, ProfileKind};
@@ -27,6 +27,10 @@ use crate::wear::envelope::min_convex_radius_mm;
 use crate::wear::{
     Body, LateralSense, PatchWear, StepControl, UpdateOptions, WearAccumulator, apply_wear_recorded,
 };
+
+/// Samples per run of a condition's wear that is worn on its own accumulators, in parallel with
+/// the other runs (0.1 s of running at the examples' 0.01 s).
+const WEAR_CHUNK_SAMPLES: usize = 10;
 
 /// Run distance beyond each end of an update's stretch over which the irregularity is
 /// tabulated, m: more than any bogie's half wheelbase.
@@ -356,10 +360,6 @@ fn condition_wear(
     }
     .map_err(|e| dyn_error(step, e))?;
     let [mx, my] = spec.contact.fastsim_grid;
-    let mut fastsim = Fastsim::new(Grid { mx, my })?;
-    let mut wheel_patch = PatchWear::new();
-    let mut rail_patch = PatchWear::new();
-    let mut accs = setup.zero_accs()?;
     let ds = cond.speed_m_s * sim.sample_dt_s;
     let n_wheels = 4.0;
     let w_wheel = setup.wheel_body.weight(ds) / 2.0; // two wheels per side share one profile
@@ -369,81 +369,118 @@ fn condition_wear(
     };
     let min_spread = min_spread_mm(&params);
     let t_start = settle_s + 0.5 * sim.sample_dt_s;
-    let mut recorded = 0usize;
+    let numerical = |m: String| CampaignError::Dynamics { step, message: m };
+    let samples: Vec<&Vec<WheelContact>> = h
+        .time_s
+        .iter()
+        .zip(&h.contacts)
+        .filter(|(t, _)| **t >= t_start)
+        .map(|(_, c)| c)
+        .collect();
+    let recorded = samples.len();
+    // The wear of a run of samples on its own accumulators (and the largest Y/Q per side).
+    let wear_of =
+        |chunk: &[&Vec<WheelContact>]| -> Result<(Sides<WearAccumulator>, SidePair), CampaignError> {
+            let mut fastsim = Fastsim::new(Grid { mx, my })?;
+            let mut wheel_patch = PatchWear::new();
+            let mut rail_patch = PatchWear::new();
+            let mut accs = setup.zero_accs()?;
+            let mut y_over_q_max = SidePair {
+                left: 0.0,
+                right: 0.0,
+            };
+            for contacts in chunk {
+                for wc in contacts.iter() {
+                    let (sense, wheel_acc, y_over_q) = match wc.side {
+                        WheelSide::Left => (LateralSense::Same, &mut accs.left, &mut y_over_q_max.left),
+                        WheelSide::Right => {
+                            (LateralSense::Opposite, &mut accs.right, &mut y_over_q_max.right)
+                        }
+                    };
+                    *y_over_q = y_over_q.max(wc.y_over_q());
+                    for p in &wc.patches {
+                        let ci = &p.creep_input;
+                        if ci.normal_load_n.is_nan() || ci.normal_load_n <= 0.0 || p.a_m <= 0.0 {
+                            continue;
+                        }
+                        let input = FastsimInput {
+                            a: p.a_m,
+                            b: p.b_m,
+                            normal: ci.normal_load_n,
+                            mu: ci.friction_coefficient,
+                            g_mod: params.shear_modulus_pa,
+                            nu: params.poisson_ratio,
+                            xi: ci.xi,
+                            eta: ci.eta,
+                            phi: ci.phi_per_m,
+                            bound: TractionBound::Parabolic,
+                        };
+                        fastsim
+                            .solve_with_field(&input)
+                            .map_err(|e| numerical(e.to_string()))?;
+                        // Wear reads the Hertzian pressure (the KTH map's), not the parabolic bound.
+                        let field = fastsim.field_with_hertz_pressure(p.a_m, p.b_m, ci.normal_load_n);
+                        let angle = p.contact.contact_angle_rad.abs().min(1.55);
+                        let k_factor = spec
+                            .contact
+                            .flange_lubrication
+                            .map_or(1.0, |l| l.wear_factor_at(p.contact.contact_angle_rad));
+                        // The patch's own width on the profile (2b across the contact plane), but
+                        // never narrower than the contact model resolves: see [`min_spread_mm`].
+                        let spread_mm = (2e3 * p.b_m).max(min_spread) * angle.cos();
+                        wheel_patch
+                            .compute(field, cond.speed_m_s, &setup.v.wheel_law)
+                            .map_err(|e| numerical(e.to_string()))?;
+                        wheel_patch.scale(k_factor);
+                        wheel_acc
+                            .add_patch_spread(
+                                p.contact.wheel_y_mm,
+                                angle,
+                                &wheel_patch,
+                                sense,
+                                w_wheel,
+                                spread_mm,
+                            )
+                            .map_err(|e| numerical(e.to_string()))?;
+                        if spec.wear.wear_rail {
+                            rail_patch
+                                .compute(field, cond.speed_m_s, &setup.v.rail_law)
+                                .map_err(|e| numerical(e.to_string()))?;
+                            rail_patch.scale(k_factor);
+                            accs.rail
+                                .add_patch_spread(
+                                    p.contact.rail_y_mm,
+                                    angle,
+                                    &rail_patch,
+                                    sense,
+                                    w_rail,
+                                    spread_mm,
+                                )
+                                .map_err(|e| numerical(e.to_string()))?;
+                        }
+                    }
+                }
+            }
+            Ok((accs, y_over_q_max))
+        };
+    if recorded == 0 {
+        return Err(numerical("no contact samples recorded".into()));
+    }
+    // Runs of WEAR_CHUNK_SAMPLES samples in parallel (the conditions alone leave a core idle at
+    // the end of each update), summed in order: the result does not depend on the threads.
+    let parts: Vec<_> = samples.par_chunks(WEAR_CHUNK_SAMPLES).map(wear_of).collect();
+    let mut accs = setup.zero_accs()?;
     let mut y_over_q_max = SidePair {
         left: 0.0,
         right: 0.0,
     };
-    let numerical = |m: String| CampaignError::Dynamics { step, message: m };
-    for (t, contacts) in h.time_s.iter().zip(&h.contacts) {
-        if *t < t_start {
-            continue;
+    for part in parts {
+        let (a, y) = part?;
+        for (tot, a) in accs.iter_mut().zip(a.iter()) {
+            tot.merge(a).map_err(|e| CampaignError::Spec(wear_field(e)))?;
         }
-        recorded += 1;
-        for wc in contacts {
-            let (sense, wheel_acc, y_over_q) = match wc.side {
-                WheelSide::Left => (LateralSense::Same, &mut accs.left, &mut y_over_q_max.left),
-                WheelSide::Right => (LateralSense::Opposite, &mut accs.right, &mut y_over_q_max.right),
-            };
-            *y_over_q = y_over_q.max(wc.y_over_q());
-            for p in &wc.patches {
-                let ci = &p.creep_input;
-                if ci.normal_load_n.is_nan() || ci.normal_load_n <= 0.0 || p.a_m <= 0.0 {
-                    continue;
-                }
-                let input = FastsimInput {
-                    a: p.a_m,
-                    b: p.b_m,
-                    normal: ci.normal_load_n,
-                    mu: ci.friction_coefficient,
-                    g_mod: params.shear_modulus_pa,
-                    nu: params.poisson_ratio,
-                    xi: ci.xi,
-                    eta: ci.eta,
-                    phi: ci.phi_per_m,
-                    bound: TractionBound::Parabolic,
-                };
-                fastsim
-                    .solve_with_field(&input)
-                    .map_err(|e| numerical(e.to_string()))?;
-                // Wear reads the Hertzian pressure (the KTH map's), not the parabolic bound.
-                let field = fastsim.field_with_hertz_pressure(p.a_m, p.b_m, ci.normal_load_n);
-                let angle = p.contact.contact_angle_rad.abs().min(1.55);
-                let k_factor = spec
-                    .contact
-                    .flange_lubrication
-                    .map_or(1.0, |l| l.wear_factor_at(p.contact.contact_angle_rad));
-                // The patch's own width on the profile (2b across the contact plane), but never
-                // narrower than the contact model resolves: see [`min_spread_mm`].
-                let spread_mm = (2e3 * p.b_m).max(min_spread) * angle.cos();
-                wheel_patch
-                    .compute(field, cond.speed_m_s, &setup.v.wheel_law)
-                    .map_err(|e| numerical(e.to_string()))?;
-                wheel_patch.scale(k_factor);
-                wheel_acc
-                    .add_patch_spread(
-                        p.contact.wheel_y_mm,
-                        angle,
-                        &wheel_patch,
-                        sense,
-                        w_wheel,
-                        spread_mm,
-                    )
-                    .map_err(|e| numerical(e.to_string()))?;
-                if spec.wear.wear_rail {
-                    rail_patch
-                        .compute(field, cond.speed_m_s, &setup.v.rail_law)
-                        .map_err(|e| numerical(e.to_string()))?;
-                    rail_patch.scale(k_factor);
-                    accs.rail
-                        .add_patch_spread(p.contact.rail_y_mm, angle, &rail_patch, sense, w_rail, spread_mm)
-                        .map_err(|e| numerical(e.to_string()))?;
-                }
-            }
-        }
-    }
-    if recorded == 0 {
-        return Err(numerical("no contact samples recorded".into()));
+        y_over_q_max.left = y_over_q_max.left.max(y.left);
+        y_over_q_max.right = y_over_q_max.right.max(y.right);
     }
     let per_m = 1.0 / (recorded as f64 * ds);
     for a in accs.iter_mut() {
@@ -604,37 +641,76 @@ pub fn run(
         smoothing_mm: 0.0,
         ..UpdateOptions::default()
     };
+    // The last update's metrics and outputs (`emit`), still to be made: (largest Y/Q, halvings).
+    let mut pending: Option<(SidePair, u32)> = None;
     loop {
         let remaining = total - distance;
-        if remaining <= total * 1e-12 {
-            return Ok(end(EndStatus::Distance, step, distance));
-        }
-        if step >= spec.simulation.max_steps {
-            return Ok(end(EndStatus::StepLimit, step, distance));
-        }
-        if cancel.load(Ordering::SeqCst) {
-            return Ok(end(EndStatus::Cancelled, step, distance));
-        }
+        let finished = if remaining <= total * 1e-12 {
+            Some(EndStatus::Distance)
+        } else if step >= spec.simulation.max_steps {
+            Some(EndStatus::StepLimit)
+        } else if cancel.load(Ordering::SeqCst) {
+            Some(EndStatus::Cancelled)
+        } else {
+            None
+        };
         let next = step + 1;
-        // (b)-(c) per condition, in parallel; summed in order (deterministic).
-        let per_cond: Vec<Result<ConditionWear, CampaignError>> = setup
-            .v
-            .conditions
-            .par_iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let warm = warm.get(i).map(|w| w.as_slice());
-                condition_wear(
-                    &setup,
-                    c,
+        // (b)-(c) per condition, in parallel; summed in order (deterministic). The last update's
+        // metrics and outputs (e) are made meanwhile on this thread: they read only its state.
+        let mut per_cond: Vec<Result<ConditionWear, CampaignError>> = Vec::new();
+        let emitted = rayon::in_place_scope(|scope| {
+            if finished.is_none() {
+                scope.spawn(|_| {
+                    per_cond = setup
+                        .v
+                        .conditions
+                        .par_iter()
+                        .enumerate()
+                        .map(|(i, c)| {
+                            let warm = warm.get(i).map(|w| w.as_slice());
+                            condition_wear(
+                                &setup,
+                                c,
+                                &geo,
+                                next,
+                                i,
+                                warm,
+                                stiff.get(i).copied().unwrap_or(false),
+                            )
+                        })
+                        .collect();
+                });
+            }
+            pending.map(|(y_over_q, halvings)| {
+                emit(
+                    step,
+                    distance,
+                    &profiles,
+                    &cumulative,
+                    &table,
                     &geo,
-                    next,
-                    i,
-                    warm,
-                    stiff.get(i).copied().unwrap_or(false),
+                    Some(y_over_q),
+                    halvings,
+                    &warm,
+                    &stiff,
+                    last_metrics.as_ref(),
+                    on_step,
                 )
             })
-            .collect();
+        });
+        if let Some(e) = emitted {
+            let (control, m, limit) = e?;
+            if let Some(e) = limit {
+                return Ok(e);
+            }
+            if control == Control::Stop {
+                return Ok(end(EndStatus::Stopped, step, distance));
+            }
+            last_metrics = Some(m);
+        }
+        if let Some(status) = finished {
+            return Ok(end(status, step, distance));
+        }
         let mut rate = setup.zero_accs()?;
         let mut y_over_q = SidePair {
             left: 0.0,
@@ -719,28 +795,8 @@ pub fn run(
         (table, geo) = next_table;
         warm = finals;
         stiff = fixed;
-        // (e) metrics, then the limits.
-        let (control, m, limit) = emit(
-            step,
-            distance,
-            &profiles,
-            &cumulative,
-            &table,
-            &geo,
-            Some(y_over_q),
-            halvings,
-            &warm,
-            &stiff,
-            last_metrics.as_ref(),
-            on_step,
-        )?;
-        if let Some(e) = limit {
-            return Ok(e);
-        }
-        if control == Control::Stop {
-            return Ok(end(EndStatus::Stopped, step, distance));
-        }
-        last_metrics = Some(m);
+        // (e) metrics, then the limits: at the top of the next round.
+        pending = Some((y_over_q, halvings));
     }
 }
 

@@ -445,14 +445,20 @@ impl WearAccumulator {
                 }
             }
         }
-        // 2. The kernel at cell offsets −m … m, normalised to sum 1.
-        let mut kernel: Vec<f64> = (0..=2 * m)
-            .map(|j| {
-                (0.5 * std::f64::consts::PI * (j as f64 - m as f64) * h / spread_mm)
-                    .cos()
-                    .powi(2)
-            })
-            .collect();
+        // 2. The kernel at cell offsets −m … m, normalised to sum 1: cos²(θj/2) = (1 + cos θj)/2
+        // with θ = πh/S, cos θj by the Chebyshev recurrence cos θ(j+1) = 2 cos θ · cos θj −
+        // cos θ(j−1) (one cosine per patch; its error grows as m²·ε, 1e-11 of the peak at a
+        // 20 mm spread, and the normalisation keeps the area exact).
+        let theta = std::f64::consts::PI * h / spread_mm;
+        let two_cos = 2.0 * theta.cos();
+        let mut kernel = vec![0.0; 2 * m + 1];
+        let (mut prev, mut cur) = (two_cos * 0.5, 1.0); // cos θ(−1), cos θ·0
+        for j in 0..=m {
+            let w = 0.5 * (1.0 + cur);
+            kernel[m + j] = w;
+            kernel[m - j] = w;
+            (prev, cur) = (cur, two_cos * cur - prev);
+        }
         let total: f64 = kernel.iter().sum();
         for w in &mut kernel {
             *w /= total;
