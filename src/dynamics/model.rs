@@ -12,7 +12,9 @@ use super::interface::MAX_CONTACTS;
 use super::interface::{ContactSet, CreepForceLaw, WheelRailGeometry, WheelSide};
 use super::ode::OdeSystem;
 use super::params::VehicleParams;
-use super::wheel::{FrictionRatios, PatchContact, WheelLoads as WheelLoadsOut, WheelState, wheel_loads};
+use super::wheel::{
+    FrictionRatios, PatchContact, WheelLoads as WheelLoadsOut, WheelState, patch_constants, wheel_loads_with,
+};
 use crate::FieldError;
 use crate::contact::{FlangeLubrication, PatchFriction};
 use crate::error::check_range;
@@ -325,6 +327,10 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
         let mut sets = [ContactSet::default(); 2];
         geo.contacts(WheelSide::Left, yr, &mut sets[0])?;
         geo.contacts(WheelSide::Right, yr, &mut sets[1])?;
+        let pre = [
+            patch_constants(&sets[0], self.roller_curvature(), e_star)?,
+            patch_constants(&sets[1], self.roller_curvature(), e_star)?,
+        ];
         let state = |sgn: f64, q: f64, r_e: f64, spin_stiffness: bool| WheelState {
             sgn,
             speed_m_s: v,
@@ -356,16 +362,18 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
             };
             let [ml, mr] = mu;
             Ok([
-                wheel_loads(
+                wheel_loads_with(
                     &sets[0],
+                    &pre[0],
                     &state(1.0, ql, r_e, stiffness),
                     e_star,
                     &self.creep,
                     Some(ml),
                     rl,
                 )?,
-                wheel_loads(
+                wheel_loads_with(
                     &sets[1],
+                    &pre[1],
                     &state(-1.0, qr, r_e, stiffness),
                     e_star,
                     &self.creep,

@@ -202,17 +202,23 @@ pub(crate) fn wheel_loads<C: CreepForceLaw>(
     e_star: f64,
     creep: &C,
     ratios: Option<&mut FrictionRatios>,
-    mut record: Option<&mut Vec<PatchContact>>,
+    record: Option<&mut Vec<PatchContact>>,
 ) -> Result<WheelLoads, DynamicsError> {
-    let pts = set.as_slice();
-    let n = pts.len();
-    if n == 0 {
-        return Ok(WheelLoads::default());
-    }
+    let pre = patch_constants(set, st.roller_curvature_per_m, e_star)?;
+    wheel_loads_with(set, &pre, st, e_star, creep, ratios, record)
+}
+
+/// The per-patch constants of a contact set (angle, curvature sums, Hertz stiffness) for a
+/// roller curvature `kr` (1/m) and E* (Pa): what [`wheel_loads_with`] needs besides the
+/// kinematics, the same for every evaluation of one set.
+pub(crate) fn patch_constants(
+    set: &ContactSet,
+    kr: f64,
+    e_star: f64,
+) -> Result<PatchConstants, DynamicsError> {
     let shape = HertzShape::get();
-    let (v, kr, sgn) = (st.speed_m_s, st.roller_curvature_per_m, st.sgn);
     let mut pre = [Pre::default(); MAX_CONTACTS];
-    for (p, c) in pre.iter_mut().zip(pts) {
+    for (p, c) in pre.iter_mut().zip(set.as_slice()) {
         let (sn, cs) = c.contact_angle_rad.sin_cos();
         let a2 = cs * (1.0 / c.rolling_radius_m + kr);
         let b2 = c.transverse_curvature_sum().max(MIN_CURVATURE_RATIO * a2);
@@ -238,6 +244,32 @@ pub(crate) fn wheel_loads<C: CreepForceLaw>(
             stiff,
         };
     }
+    Ok(PatchConstants(pre))
+}
+
+/// Per-patch constants of a contact set ([`patch_constants`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PatchConstants([Pre; MAX_CONTACTS]);
+
+/// [`wheel_loads`] with the set's constants `pre` from [`patch_constants`] (same set, `kr` and
+/// E*): a wheelset's free-spin iteration evaluates one set three times.
+pub(crate) fn wheel_loads_with<C: CreepForceLaw>(
+    set: &ContactSet,
+    pre: &PatchConstants,
+    st: &WheelState,
+    e_star: f64,
+    creep: &C,
+    ratios: Option<&mut FrictionRatios>,
+    mut record: Option<&mut Vec<PatchContact>>,
+) -> Result<WheelLoads, DynamicsError> {
+    let pts = set.as_slice();
+    let n = pts.len();
+    if n == 0 {
+        return Ok(WheelLoads::default());
+    }
+    let shape = HertzShape::get();
+    let (v, kr, sgn) = (st.speed_m_s, st.roller_curvature_per_m, st.sgn);
+    let pre = &pre.0;
     let mut w = [0.0; MAX_CONTACTS];
     let mut normal = [0.0; MAX_CONTACTS];
     let mut forces = [CreepForces::default(); MAX_CONTACTS];
