@@ -955,4 +955,45 @@ mod tests {
         assert!(gap < 1e-6, "warm chain vs one run: {gap:e}");
         assert!(moved > 1e-5, "the bogie moved {moved:e} over the last second");
     }
+
+    /// The conditions, a condition's runs of wear samples, the table's halves, the profile
+    /// updates and the outputs all run in parallel, and everything is summed in a fixed order:
+    /// the outputs must not depend on the number of threads. Three updates of the curved line
+    /// (seven conditions, 50 samples each, irregular track) on one thread and on three.
+    #[test]
+    fn the_outputs_do_not_depend_on_the_threads() {
+        let text = include_str!("../../examples/curved-line-100000km.json");
+        let mut spec: CampaignSpec = serde_json::from_str(text).unwrap();
+        spec.simulation.max_steps = 3;
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut out = Vec::new();
+            let end = pool.install(|| {
+                run(
+                    &spec,
+                    None,
+                    &mut |o: StepOutput| {
+                        out.push(serde_json::to_string(&o.checkpoint).unwrap());
+                        Control::Continue
+                    },
+                    &AtomicBool::new(false),
+                )
+            });
+            (end.unwrap().steps, out)
+        };
+        let (one, three) = (on(1), on(3));
+        assert_eq!(one.0, 3);
+        assert_eq!(one.1.len(), 4, "step 0 and three updates");
+        assert!(one.1[3] != one.1[0], "the profiles must have worn");
+        assert_eq!(one.0, three.0);
+        for (k, (a, b)) in one.1.iter().zip(&three.1).enumerate() {
+            assert!(
+                a == b,
+                "step {k}'s checkpoint differs between one thread and three"
+            );
+        }
+    }
 }

@@ -454,7 +454,7 @@ impl WearAccumulator {
         let mut kernel = vec![0.0; 2 * m + 1];
         let (mut prev, mut cur) = (two_cos * 0.5, 1.0); // cos θ(−1), cos θ·0
         for j in 0..=m {
-            let w = 0.5 * (1.0 + cur);
+            let w = f64::max(0.5 * (1.0 + cur), 0.0); // ≥ 0: near θj = π the sum rounds either way
             kernel[m + j] = w;
             kernel[m - j] = w;
             (prev, cur) = (cur, two_cos * cur - prev);
