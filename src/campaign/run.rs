@@ -209,6 +209,116 @@ pub(crate) struct ConditionWear {
     pub(crate) stats: crate::dynamics::IntegrationStats,
 }
 
+/// What wearing one condition's samples needs, fixed for the update.
+struct SampleWear<'a> {
+    setup: &'a Setup,
+    grid: Grid,
+    speed_m_s: f64,
+    shear_modulus_pa: f64,
+    poisson_ratio: f64,
+    /// Passages per sample of a wheel profile and of the rail (or roller) profile.
+    w_wheel: f64,
+    w_rail: f64,
+    min_spread_mm: f64,
+    step: u32,
+}
+
+impl SampleWear<'_> {
+    fn numerical(&self, e: impl std::fmt::Display) -> CampaignError {
+        CampaignError::Dynamics {
+            step: self.step,
+            message: e.to_string(),
+        }
+    }
+
+    /// The wear of a run of samples on its own accumulators (FASTSIM → wear law → spread at
+    /// each patch's own place), and the largest Y/Q per side.
+    fn samples(
+        &self,
+        chunk: &[&Vec<WheelContact>],
+    ) -> Result<(Sides<WearAccumulator>, SidePair), CampaignError> {
+        let mut fastsim = Fastsim::new(self.grid)?;
+        let mut wheel_patch = PatchWear::new();
+        let mut rail_patch = PatchWear::new();
+        let mut accs = self.setup.zero_accs()?;
+        let mut y_over_q_max = SidePair {
+            left: 0.0,
+            right: 0.0,
+        };
+        for contacts in chunk {
+            for wc in contacts.iter() {
+                let (sense, wheel_acc, y_over_q) = match wc.side {
+                    WheelSide::Left => (LateralSense::Same, &mut accs.left, &mut y_over_q_max.left),
+                    WheelSide::Right => (LateralSense::Opposite, &mut accs.right, &mut y_over_q_max.right),
+                };
+                *y_over_q = y_over_q.max(wc.y_over_q());
+                for p in &wc.patches {
+                    let ci = &p.creep_input;
+                    if ci.normal_load_n.is_nan() || ci.normal_load_n <= 0.0 || p.a_m <= 0.0 {
+                        continue;
+                    }
+                    let input = FastsimInput {
+                        a: p.a_m,
+                        b: p.b_m,
+                        normal: ci.normal_load_n,
+                        mu: ci.friction_coefficient,
+                        g_mod: self.shear_modulus_pa,
+                        nu: self.poisson_ratio,
+                        xi: ci.xi,
+                        eta: ci.eta,
+                        phi: ci.phi_per_m,
+                        bound: TractionBound::Parabolic,
+                    };
+                    fastsim.solve_with_field(&input).map_err(|e| self.numerical(e))?;
+                    // Wear reads the Hertzian pressure (the KTH map's), not the parabolic bound.
+                    let field = fastsim.field_with_hertz_pressure(p.a_m, p.b_m, ci.normal_load_n);
+                    let angle = p.contact.contact_angle_rad.abs().min(1.55);
+                    let k_factor = self
+                        .setup
+                        .spec
+                        .contact
+                        .flange_lubrication
+                        .map_or(1.0, |l| l.wear_factor_at(p.contact.contact_angle_rad));
+                    // The patch's own width on the profile (2b across the contact plane), but
+                    // never narrower than the contact model resolves: see [`min_spread_mm`].
+                    let spread_mm = (2e3 * p.b_m).max(self.min_spread_mm) * angle.cos();
+                    wheel_patch
+                        .compute(field, self.speed_m_s, &self.setup.v.wheel_law)
+                        .map_err(|e| self.numerical(e))?;
+                    wheel_patch.scale(k_factor);
+                    wheel_acc
+                        .add_patch_spread(
+                            p.contact.wheel_y_mm,
+                            angle,
+                            &wheel_patch,
+                            sense,
+                            self.w_wheel,
+                            spread_mm,
+                        )
+                        .map_err(|e| self.numerical(e))?;
+                    if self.setup.spec.wear.wear_rail {
+                        rail_patch
+                            .compute(field, self.speed_m_s, &self.setup.v.rail_law)
+                            .map_err(|e| self.numerical(e))?;
+                        rail_patch.scale(k_factor);
+                        accs.rail
+                            .add_patch_spread(
+                                p.contact.rail_y_mm,
+                                angle,
+                                &rail_patch,
+                                sense,
+                                self.w_rail,
+                                spread_mm,
+                            )
+                            .map_err(|e| self.numerical(e))?;
+                    }
+                }
+            }
+        }
+        Ok((accs, y_over_q_max))
+    }
+}
+
 /// Wear depth per metre run of the three profiles for one running condition: the dynamics
 /// hands over every patch of every wheel at every sample ([`crate::dynamics::PatchContact`]:
 /// profile positions, angle, Hertz semi-axes, load and creepages); each patch's FASTSIM field
@@ -362,12 +472,20 @@ fn condition_wear(
     let [mx, my] = spec.contact.fastsim_grid;
     let ds = cond.speed_m_s * sim.sample_dt_s;
     let n_wheels = 4.0;
-    let w_wheel = setup.wheel_body.weight(ds) / 2.0; // two wheels per side share one profile
-    let w_rail = match setup.rail_body {
-        Body::Rail { .. } => setup.rail_body.weight(ds) / 2.0, // both rails on one profile
-        _ => setup.rail_body.weight(ds) / n_wheels,            // one roller per wheel
+    let wear = SampleWear {
+        setup,
+        grid: Grid { mx, my },
+        speed_m_s: cond.speed_m_s,
+        shear_modulus_pa: params.shear_modulus_pa,
+        poisson_ratio: params.poisson_ratio,
+        w_wheel: setup.wheel_body.weight(ds) / 2.0, // two wheels per side share one profile
+        w_rail: match setup.rail_body {
+            Body::Rail { .. } => setup.rail_body.weight(ds) / 2.0, // both rails on one profile
+            _ => setup.rail_body.weight(ds) / n_wheels,            // one roller per wheel
+        },
+        min_spread_mm: min_spread_mm(&params),
+        step,
     };
-    let min_spread = min_spread_mm(&params);
     let t_start = settle_s + 0.5 * sim.sample_dt_s;
     let numerical = |m: String| CampaignError::Dynamics { step, message: m };
     let samples: Vec<&Vec<WheelContact>> = h
@@ -378,97 +496,15 @@ fn condition_wear(
         .map(|(_, c)| c)
         .collect();
     let recorded = samples.len();
-    // The wear of a run of samples on its own accumulators (and the largest Y/Q per side).
-    let wear_of =
-        |chunk: &[&Vec<WheelContact>]| -> Result<(Sides<WearAccumulator>, SidePair), CampaignError> {
-            let mut fastsim = Fastsim::new(Grid { mx, my })?;
-            let mut wheel_patch = PatchWear::new();
-            let mut rail_patch = PatchWear::new();
-            let mut accs = setup.zero_accs()?;
-            let mut y_over_q_max = SidePair {
-                left: 0.0,
-                right: 0.0,
-            };
-            for contacts in chunk {
-                for wc in contacts.iter() {
-                    let (sense, wheel_acc, y_over_q) = match wc.side {
-                        WheelSide::Left => (LateralSense::Same, &mut accs.left, &mut y_over_q_max.left),
-                        WheelSide::Right => {
-                            (LateralSense::Opposite, &mut accs.right, &mut y_over_q_max.right)
-                        }
-                    };
-                    *y_over_q = y_over_q.max(wc.y_over_q());
-                    for p in &wc.patches {
-                        let ci = &p.creep_input;
-                        if ci.normal_load_n.is_nan() || ci.normal_load_n <= 0.0 || p.a_m <= 0.0 {
-                            continue;
-                        }
-                        let input = FastsimInput {
-                            a: p.a_m,
-                            b: p.b_m,
-                            normal: ci.normal_load_n,
-                            mu: ci.friction_coefficient,
-                            g_mod: params.shear_modulus_pa,
-                            nu: params.poisson_ratio,
-                            xi: ci.xi,
-                            eta: ci.eta,
-                            phi: ci.phi_per_m,
-                            bound: TractionBound::Parabolic,
-                        };
-                        fastsim
-                            .solve_with_field(&input)
-                            .map_err(|e| numerical(e.to_string()))?;
-                        // Wear reads the Hertzian pressure (the KTH map's), not the parabolic bound.
-                        let field = fastsim.field_with_hertz_pressure(p.a_m, p.b_m, ci.normal_load_n);
-                        let angle = p.contact.contact_angle_rad.abs().min(1.55);
-                        let k_factor = spec
-                            .contact
-                            .flange_lubrication
-                            .map_or(1.0, |l| l.wear_factor_at(p.contact.contact_angle_rad));
-                        // The patch's own width on the profile (2b across the contact plane), but
-                        // never narrower than the contact model resolves: see [`min_spread_mm`].
-                        let spread_mm = (2e3 * p.b_m).max(min_spread) * angle.cos();
-                        wheel_patch
-                            .compute(field, cond.speed_m_s, &setup.v.wheel_law)
-                            .map_err(|e| numerical(e.to_string()))?;
-                        wheel_patch.scale(k_factor);
-                        wheel_acc
-                            .add_patch_spread(
-                                p.contact.wheel_y_mm,
-                                angle,
-                                &wheel_patch,
-                                sense,
-                                w_wheel,
-                                spread_mm,
-                            )
-                            .map_err(|e| numerical(e.to_string()))?;
-                        if spec.wear.wear_rail {
-                            rail_patch
-                                .compute(field, cond.speed_m_s, &setup.v.rail_law)
-                                .map_err(|e| numerical(e.to_string()))?;
-                            rail_patch.scale(k_factor);
-                            accs.rail
-                                .add_patch_spread(
-                                    p.contact.rail_y_mm,
-                                    angle,
-                                    &rail_patch,
-                                    sense,
-                                    w_rail,
-                                    spread_mm,
-                                )
-                                .map_err(|e| numerical(e.to_string()))?;
-                        }
-                    }
-                }
-            }
-            Ok((accs, y_over_q_max))
-        };
     if recorded == 0 {
         return Err(numerical("no contact samples recorded".into()));
     }
     // Runs of WEAR_CHUNK_SAMPLES samples in parallel (the conditions alone leave a core idle at
     // the end of each update), summed in order: the result does not depend on the threads.
-    let parts: Vec<_> = samples.par_chunks(WEAR_CHUNK_SAMPLES).map(wear_of).collect();
+    let parts: Vec<_> = samples
+        .par_chunks(WEAR_CHUNK_SAMPLES)
+        .map(|chunk| wear.samples(chunk))
+        .collect();
     let mut accs = setup.zero_accs()?;
     let mut y_over_q_max = SidePair {
         left: 0.0,

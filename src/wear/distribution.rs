@@ -303,14 +303,7 @@ impl WearAccumulator {
             return;
         }
         self.outside_mm2 += val * ((ca - ua) + (ub - cb)) * self.spacing_mm;
-        let (ka, kb) = (ca as usize, (cb.ceil() as usize).min(self.depth_mm.len()));
-        for k in ka..kb {
-            let lo = ca.max(k as f64);
-            let hi = cb.min(k as f64 + 1.0);
-            if hi > lo {
-                self.depth_mm[k] += val * (hi - lo);
-            }
-        }
+        cover(&mut self.depth_mm, ca, cb, val);
     }
 
     /// Add `factor` × another accumulator on the same grid (e.g. a step's extrapolated wear
@@ -436,14 +429,7 @@ impl WearAccumulator {
         let base = lo.floor();
         let mut bins = vec![0.0; (hi.ceil() - base) as usize];
         for (a, b, v) in strips {
-            let (ua, ub) = (cell(a) - base, cell(b) - base);
-            let (ka, kb) = (ua as usize, (ub.ceil() as usize).min(bins.len()));
-            for (k, bin) in bins.iter_mut().enumerate().take(kb).skip(ka) {
-                let covered = ub.min(k as f64 + 1.0) - ua.max(k as f64);
-                if covered > 0.0 {
-                    *bin += v * covered;
-                }
-            }
+            cover(&mut bins, cell(a) - base, cell(b) - base, v);
         }
         // 2. The kernel at cell offsets −m … m, normalised to sum 1: cos²(θj/2) = (1 + cos θj)/2
         // with θ = πh/S, cos θj by the Chebyshev recurrence cos θ(j+1) = 2 cos θ · cos θj −
@@ -485,5 +471,18 @@ impl WearAccumulator {
             }
         }
         Ok(())
+    }
+}
+
+/// Add `val` × the covered fraction of each cell k (spanning u ∈ [k, k + 1)) to `cells` for
+/// u ∈ [`ua`, `ub`], 0 ≤ ua (cells past the end are left out).
+#[inline]
+fn cover(cells: &mut [f64], ua: f64, ub: f64, val: f64) {
+    let (ka, kb) = (ua as usize, (ub.ceil() as usize).min(cells.len()));
+    for (k, c) in cells.iter_mut().enumerate().take(kb).skip(ka) {
+        let covered = ub.min(k as f64 + 1.0) - ua.max(k as f64);
+        if covered > 0.0 {
+            *c += val * covered;
+        }
     }
 }
