@@ -564,36 +564,34 @@ pub fn contact_table(
         sr: Scratch::default(),
         scanned: None,
     };
-    // Rows k = from..=to of one half (sign +1: y ≥ 0; −1: y ≤ 0), each solved from the roll
-    // of the one before; returns the last roll.
-    let rows = |solver: &mut Solver, half: &mut Half, sign: i64, from: i64, mut phi: f64| {
-        for k in from..=n {
-            let y = lat.y_at(sign * k);
-            let (p, cl, cr) = solver.solve(y, phi)?;
-            phi = p;
-            let (pl, pr) = solver.patches(y, p, r0_l.min(r0_r));
-            half.push(y, p, &cl, &cr, &pl, &pr);
-        }
-        Ok::<f64, GeometryError>(phi)
-    };
+    // Rows k of one half (sign +1: y ≥ 0; −1: y ≤ 0), each solved from the roll of the one
+    // before; returns the last roll.
+    let rows =
+        |solver: &mut Solver, half: &mut Half, sign: i64, ks: std::ops::RangeInclusive<i64>, mut phi: f64| {
+            for k in ks {
+                let y = lat.y_at(sign * k);
+                let (p, cl, cr) = solver.solve(y, phi)?;
+                phi = p;
+                let (pl, pr) = solver.patches(y, p, r0_l.min(r0_r));
+                half.push(y, p, &cl, &cr, &pl, &pr);
+            }
+            Ok::<f64, GeometryError>(phi)
+        };
 
     // The centre row, then k = 1..=n (y > 0) and, unless symmetric, k = 0..=n going negative
     // from the centre's roll: the two halves are independent, so they are solved in parallel.
     let mut solver = new_solver();
     let mut pos = Half::new(r0_l, r0_r, h);
-    let y0 = lat.y_at(0);
-    let (phi0, cl, cr) = solver.solve(y0, 0.0)?;
-    let (pl, pr) = solver.patches(y0, phi0, r0_l.min(r0_r));
-    pos.push(y0, phi0, &cl, &cr, &pl, &pr);
+    let phi0 = rows(&mut solver, &mut pos, 1, 0..=0, 0.0)?;
     let neg = if symmetric {
-        rows(&mut solver, &mut pos, 1, 1, phi0)?;
+        rows(&mut solver, &mut pos, 1, 1..=n, phi0)?;
         None
     } else {
         let mut h = Half::new(r0_l, r0_r, pos.h);
         let mut solver_neg = new_solver();
         let (a, b) = rayon::join(
-            || rows(&mut solver, &mut pos, 1, 1, phi0),
-            || rows(&mut solver_neg, &mut h, -1, 0, phi0),
+            || rows(&mut solver, &mut pos, 1, 1..=n, phi0),
+            || rows(&mut solver_neg, &mut h, -1, 0..=n, phi0),
         );
         a?;
         b?;
