@@ -860,10 +860,15 @@ paths:
           $ref: '#/components/responses/StoreFailure'
   /calibrations:
     post:
-      summary: Fit wear.scale to a measurement set. Checked, then its one campaign is queued; the workers run it like any campaign.
+      summary: Fit wear.scale and other spec parameters to a measurement set. Checked, then its first campaigns are queued; the workers run them like any campaign.
       description: |
-        `parameters` holds one entry, `wear.scale`, with 0.001 ≤ min < max ≤ 1000 (fitting more
-        parameters is not built yet: 422 on `parameters[1]`). `measurements` is a stored set's
+        `parameters` holds one to four entries, each a numeric spec path named once (not
+        `distance_m`) with 0 < min < max, `wear.scale` within 0.001–1000; the base spec must be
+        valid with each parameter at each end of its range (422 on `parameters[i].FIELD`).
+        `wear.scale` alone is one campaign. With other parameters the calibration is a
+        Nelder–Mead search over campaigns (docs/calibration.md): its initial simplex is queued
+        at once, each later trial when the search asks for it, at most `max_runs` (25)
+        campaigns in all. `measurements` is a stored set's
         id or a set's records (checked as `POST /measurements` checks them, 422 on
         `measurements.records[i].FIELD`). `base` is checked by the runner as `POST /campaigns`
         checks a spec (422 on `base.FIELD`); the calibration's campaign is the base run far
@@ -968,7 +973,7 @@ paths:
     parameters:
       - $ref: '#/components/parameters/CalibrationId'
     get:
-      summary: The base spec with the fitted wear.scale, ready to submit; 409 until the calibration has succeeded.
+      summary: The base spec with the fitted values, ready to submit; 409 until the calibration has succeeded.
       responses:
         '200':
           description: The calibrated spec.
@@ -988,7 +993,7 @@ paths:
     parameters:
       - $ref: '#/components/parameters/CalibrationId'
     post:
-      summary: Cancel a calibration's campaign by the campaigns' rule (200 when it was queued, 202 when a running one was asked to stop, 409 when it had ended).
+      summary: Cancel a calibration's campaigns by the campaigns' rule (200 when none was running, 202 when a running one was asked to stop, 409 when it had ended); a search queues no more trials.
       responses:
         '200':
           description: Cancelled.
@@ -1163,15 +1168,15 @@ components:
         parameters:
           type: array
           minItems: 1
-          maxItems: 1
+          maxItems: 4
           items:
             type: object
             additionalProperties: false
             required: [path, min, max]
             properties:
-              path: {type: string, enum: [wear.scale]}
-              min: {type: number, minimum: 0.001, maximum: 1000}
-              max: {type: number, minimum: 0.001, maximum: 1000}
+              path: {type: string, description: 'A numeric spec path, as in sweeps (wear.scale, wear.flange_scale, wear.k_factor…).'}
+              min: {type: number, exclusiveMinimum: 0}
+              max: {type: number, exclusiveMinimum: 0}
         name:
           type: [string, 'null']
           maxLength: 200
@@ -1232,6 +1237,8 @@ components:
           type: array
           items: {type: integer}
         runs: {type: integer, description: Campaigns run.}
+        max_runs: {type: integer, description: 'The cap on campaigns of a search (a calibration of more than wear.scale).'}
+        converged: {type: boolean, description: 'A search: whether it converged before its cap.'}
         measurements_id: {type: [integer, 'null']}
         progress: {type: number}
         error: {type: string}
@@ -1245,7 +1252,7 @@ components:
               value: {type: [number, 'null'], description: 'The fitted value (null until succeeded).'}
               interval:
                 type: [array, 'null']
-                description: 95 % interval (profile likelihood) widened by the numerics' ±4 %.
+                description: 95 % interval (profile likelihood; for a search on a response surface over its trials) widened by the numerics' ±4 %.
                 items: {type: number}
               range:
                 type: array

@@ -1,6 +1,6 @@
 //! Benchmark `geometry`: one ContactTable of built-in S1002 on UIC60-1:40 over ±12 mm at
-//! 0.05 mm (481 positions), default setup (gauge 1435, flange-back 1360, r0 460). Target
-//! (issue "Contact geometry"): below 20 ms on one core. `geometry_report_conicity` times the
+//! 0.05 mm (481 positions), default setup (gauge 1435, flange-back 1360, r0 460). Target:
+//! below 20 ms on one core. `geometry_report_conicity` times the
 //! report with both conicity sweeps (EN 15302 Annexes B and C, 76 amplitudes each).
 
 use std::hint::black_box;

@@ -7,12 +7,14 @@
 //! interval; with noise-free records it must recover the scale within 1 % (the run at scale 1
 //! is the truth's at distances × 2, `wear.scale`'s invariance; the fit resolves about 1 %).
 
+mod synthetic;
+
 use std::path::Path;
 use std::process::Command;
-use std::sync::atomic::AtomicBool;
 
-use railwear::campaign::{CampaignSpec, Control, History, run};
+use railwear::campaign::History;
 use railwear::measure::{Metric, Side, predicted};
+use synthetic::{Normal, truth_history};
 
 const TRUE_SCALE: f64 = 2.0;
 
@@ -28,38 +30,7 @@ fn spec(scale: f64, distance_m: f64) -> String {
 }
 
 fn truth() -> History {
-    let spec: CampaignSpec = serde_json::from_str(&spec(TRUE_SCALE, 1e8)).unwrap();
-    let mut h = History::default();
-    let end = run(
-        &spec,
-        None,
-        &mut |s| {
-            h.steps.push(s.metrics);
-            Control::Continue
-        },
-        &AtomicBool::new(false),
-    )
-    .expect("the truth runs");
-    h.limit = end.limit;
-    assert!(h.limit.is_some(), "the truth ends at a limit: {:?}", end.status);
-    h
-}
-
-/// A deterministic standard normal sequence (a 64-bit LCG, Knuth's MMIX constants, and the
-/// Box–Muller transform).
-struct Normal(u64);
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn next(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
+    truth_history(&serde_json::from_str(&spec(TRUE_SCALE, 1e8)).unwrap())
 }
 
 /// The shop's CSV: both wheels at six distances up to 90 % of the truth's re-profiling, Sd, qR

@@ -6,14 +6,14 @@
 //! nothing; cancel and delete follow the campaigns' rules.
 
 mod service_support;
+mod synthetic;
 
-use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use railwear::campaign::{CampaignSpec, Control, History, run};
 use railwear::measure::{Metric, Side, predicted};
 use serde_json::{Value, json};
 use service_support as support;
+use synthetic::truth_history;
 
 const TRUE_SCALE: f64 = 2.0;
 
@@ -32,19 +32,8 @@ fn spec(scale: f64) -> Value {
 /// Noise-free records of the truth: both wheels' Sd and qR at four distances up to 80 % of its
 /// re-profiling distance.
 fn records() -> (Vec<Value>, f64) {
-    let spec: CampaignSpec = serde_json::from_value(spec(TRUE_SCALE)).unwrap();
-    let mut h = History::default();
-    let end = run(
-        &spec,
-        None,
-        &mut |s| {
-            h.steps.push(s.metrics);
-            Control::Continue
-        },
-        &AtomicBool::new(false),
-    )
-    .unwrap();
-    let d_lim = end.limit.expect("the truth ends at a limit").distance_m;
+    let h = truth_history(&serde_json::from_value(spec(TRUE_SCALE)).unwrap());
+    let d_lim = h.limit.as_ref().expect("the truth ends at a limit").distance_m;
     let mut out = Vec::new();
     for i in 1..=4 {
         let d = d_lim * 0.2 * i as f64;
@@ -211,16 +200,30 @@ async fn bad_calibrations_name_their_field_and_store_nothing() {
             with(
                 "parameters",
                 json!([{"path": "wear.scale", "min": 0.05, "max": 20.0},
-                                       {"path": "wear.flange_scale", "min": 0.5, "max": 2.0}]),
+                                       {"path": "wear.scale", "min": 0.5, "max": 2.0}]),
             ),
-            "parameters[1]",
+            "parameters[1].path",
         ),
         (
             with(
                 "parameters",
-                json!([{"path": "wear.hardness_pa", "min": 1.0, "max": 2.0}]),
+                json!([{"path": "wear.law", "min": 1.0, "max": 2.0}]),
             ),
             "parameters[0].path",
+        ),
+        (
+            with(
+                "parameters",
+                json!([{"path": "wear.flange_scale", "min": 0.0, "max": 2.0}]),
+            ),
+            "parameters[0].min",
+        ),
+        (
+            with(
+                "parameters",
+                json!([{"path": "speed_m_s", "min": 10.0, "max": 1e6}]),
+            ),
+            "parameters[0].max",
         ),
         (
             with(

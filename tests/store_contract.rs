@@ -279,17 +279,26 @@ async fn contract(s: Store) {
 
 /// Calibrations: a calibration and its campaign in one insert; the campaign is an ordinary one
 /// (claimed by its runner); delete refuses while it runs, then removes it with the calibration.
+/// A search: inserted with its simplex, listed to advance only while none of its campaigns is
+/// queued or running, extended only from the campaign count it was read at (so two advancing
+/// workers queue a trial once), and ended once.
 async fn calibrations(s: &Store) {
-    use railwear::store::calibrations::NewCalibration;
+    use railwear::store::calibrations::{NewCalibration, NewTrial};
+    let trial = |n: i64| NewTrial {
+        spec: json!({"cal": n}),
+        total_distance_m: 5.0,
+    };
     let new = NewCalibration {
         name: "depot A fit".into(),
         request: "{\"x\":0.30000000000000004}".into(),
-        spec: json!({"cal": 1}),
-        total_distance_m: 5.0,
+        campaigns: vec![trial(1)],
+        search: None,
     };
-    let (id, cid) = s.insert_calibration("cal-runner", &new).await.unwrap();
+    let (id, cids) = s.insert_calibration("cal-runner", &new).await.unwrap();
+    let cid = cids[0];
     let got = s.get_calibration(id).await.unwrap().expect("stored");
     assert_eq!(got.campaign_ids, vec![cid]);
+    assert_eq!(got.search, None);
     assert_eq!(
         (got.name.as_str(), got.request.as_str()),
         ("depot A fit", new.request.as_str())
@@ -308,10 +317,98 @@ async fn calibrations(s: &Store) {
     assert_eq!(s.delete_calibration(id).await.unwrap(), DeleteOutcome::Running);
     let l = lease("w1", c.attempts);
     assert!(s.finish(cid, &l, Status::Succeeded, None).await.unwrap());
+    assert!(
+        !s.calibrations_to_advance().await.unwrap().contains(&id),
+        "a one-campaign calibration has no search"
+    );
     assert_eq!(s.delete_calibration(id).await.unwrap(), DeleteOutcome::Deleted);
     assert!(s.get_calibration(id).await.unwrap().is_none());
     assert!(s.get(cid).await.unwrap().is_none(), "its campaign went with it");
     assert_eq!(s.delete_calibration(id).await.unwrap(), DeleteOutcome::NotFound);
+
+    // A search.
+    let new = NewCalibration {
+        name: "two scales".into(),
+        request: "{}".into(),
+        campaigns: vec![trial(1), trial(2)],
+        search: Some("searching".into()),
+    };
+    let (id, cids) = s.insert_calibration("cal-runner", &new).await.unwrap();
+    assert_eq!(cids.len(), 2);
+    assert_eq!(
+        s.get_calibration(id).await.unwrap().unwrap().search.as_deref(),
+        Some("searching")
+    );
+    assert!(
+        !s.calibrations_to_advance().await.unwrap().contains(&id),
+        "its simplex is queued"
+    );
+    for _ in 0..2 {
+        let c = s
+            .claim("cal-runner", "w1", 60.0, 3)
+            .await
+            .unwrap()
+            .expect("claimable");
+        assert!(
+            s.finish(c.id, &lease("w1", c.attempts), Status::Succeeded, None)
+                .await
+                .unwrap()
+        );
+    }
+    assert!(s.calibrations_to_advance().await.unwrap().contains(&id));
+    assert_eq!(
+        s.extend_calibration("cal-runner", id, 1, &[trial(3)])
+            .await
+            .unwrap(),
+        None,
+        "read at a stale count: nothing queued"
+    );
+    let more = s
+        .extend_calibration("cal-runner", id, 2, &[trial(3)])
+        .await
+        .unwrap()
+        .expect("queued");
+    assert_eq!(
+        s.extend_calibration("cal-runner", id, 2, &[trial(3)])
+            .await
+            .unwrap(),
+        None,
+        "a second worker at the same count queues nothing"
+    );
+    assert_eq!(
+        s.get_calibration(id).await.unwrap().unwrap().campaign_ids.len(),
+        3
+    );
+    assert_eq!(s.get(more[0]).await.unwrap().unwrap().spec, json!({"cal": 3}));
+    assert!(!s.calibrations_to_advance().await.unwrap().contains(&id));
+    assert!(s.end_search(id, "done").await.unwrap());
+    assert!(!s.end_search(id, "cancelled").await.unwrap(), "ended once");
+    assert_eq!(
+        s.get_calibration(id).await.unwrap().unwrap().search.as_deref(),
+        Some("done")
+    );
+    assert_eq!(
+        s.extend_calibration("cal-runner", id, 3, &[trial(4)])
+            .await
+            .unwrap(),
+        None,
+        "an ended search is not extended"
+    );
+    let c = s
+        .claim("cal-runner", "w1", 60.0, 3)
+        .await
+        .unwrap()
+        .expect("the third trial");
+    assert!(
+        s.finish(c.id, &lease("w1", c.attempts), Status::Succeeded, None)
+            .await
+            .unwrap()
+    );
+    assert!(
+        !s.calibrations_to_advance().await.unwrap().contains(&id),
+        "an ended search"
+    );
+    assert_eq!(s.delete_calibration(id).await.unwrap(), DeleteOutcome::Deleted);
 }
 
 /// Measurement sets: stored whole and read back equal (values to the bit, the measured

@@ -20,6 +20,8 @@ pub enum BenchWhat {
     Campaign,
     /// A wear.scale calibration beside one campaign of the same case (wall times, ratio).
     Calibration,
+    /// A wear.scale + wear.flange_scale calibration of the same case: campaigns run, wall time.
+    CalibrationSearch,
 }
 
 /// Run the subcommand.
@@ -29,5 +31,6 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         BenchWhat::Simulate => super::dynamics::bench(),
         BenchWhat::Campaign => super::run::bench(),
         BenchWhat::Calibration => super::calibrate::bench(),
+        BenchWhat::CalibrationSearch => super::calibrate::bench_search(),
     }
 }

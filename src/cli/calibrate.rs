@@ -1,25 +1,36 @@
-//! `railwear calibrate SPEC.json --measurements shop.csv --param wear.scale=0.05..20 --out DIR`:
-//! fit the model to a wheel shop's measurements.
+//! `railwear calibrate SPEC.json --measurements shop.csv --param wear.scale=0.05..20 [--param …]
+//! --out DIR`: fit the model to a wheel shop's measurements.
 //!
 //! With `wear.scale` the only parameter one campaign is run, at the spec's own scale s0 and far
 //! enough to predict every record at every scale up to the range's top (or until a limit ends
 //! it), into `DIR/campaign/` exactly as `railwear run --out` writes a run; the scale is then
-//! fitted on its history ([`crate::measure::fit`]). A calibration stopped (Ctrl-C, a crash, a
-//! kill) goes on from that campaign's checkpoint when run again with the same arguments, and
+//! fitted on its history ([`crate::measure::fit`]). With more parameters the search of
+//! [`crate::measure::search`] runs its trials into `DIR/trials/PATH=VALUE,…/` (the simplex's
+//! in parallel) and lists them in `DIR/trials.json`. A calibration stopped (Ctrl-C, a crash, a
+//! kill) goes on from its campaigns' checkpoints when run again with the same arguments, and
 //! ends with the same files. DIR then holds `calibration.json` (the fit, the residuals, the
 //! re-profiling distance), `comparison.json` (each record beside the calibrated prediction) and
-//! `calibrated-spec.json` (the spec with the fitted `wear.scale`, ready to run).
+//! `calibrated-spec.json` (the spec with the fitted values, ready to run).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::run::{execute, json_err, read_spec, resume_from, write};
+use std::io::IsTerminal;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::run::{execute, json_err, read_spec, resume_from, run_in, write};
 use super::{CliError, OutputFormat};
 use crate::campaign::{CampaignSpec, Control, EndStatus, History, run};
-use crate::measure::calibration::{ParamRange, calibrated_spec, campaign_spec, check_parameters, report};
-use crate::measure::fit::{ScaledHistory, campaign_distance_m, fit_scale};
+use crate::measure::calibration::{
+    ParamRange, calibrated_spec_of, campaign_spec, check_against, check_parameters, report, trial_spec,
+};
+use crate::measure::fit::{Observations, ScaledHistory, campaign_distance_m, fit_scale};
+use crate::measure::search::{
+    Key, MAX_RUNS, Next, Problem, Trial, TrialFit, next, report as search_report, trial_fit,
+};
 use crate::measure::{MeasurementSet, Metric, read_csv};
 use crate::profile::ProfileKind;
 
@@ -31,7 +42,8 @@ pub struct CalibrateArgs {
     /// The wheel shop's measurements (CSV, docs/calibration.md).
     #[arg(long)]
     pub measurements: PathBuf,
-    /// A parameter and its range, `PATH=MIN..MAX` (repeatable); `wear.scale` at present.
+    /// A parameter and its range, `PATH=MIN..MAX` (repeatable, up to four): `wear.scale`,
+    /// `wear.flange_scale` or any numeric spec path, 0 < MIN < MAX.
     #[arg(long = "param", value_name = "PATH=MIN..MAX", required = true)]
     pub params: Vec<String>,
     /// A measurement uncertainty, `METRIC=SIGMA_MM` (repeatable; e.g. `sd_mm=0.3`), instead of
@@ -118,41 +130,12 @@ pub fn read_measurements(path: &Path) -> Result<MeasurementSet, CliError> {
     read_csv(&text, base, &name).map_err(|e| usage(format!("{}: {e}", path.display())))
 }
 
-/// Run the subcommand.
-pub fn run_calibrate(args: CalibrateArgs) -> Result<(), CliError> {
-    let base = read_spec(&args.spec)?;
-    let shown = args.spec.display().to_string();
-    base.validate().map_err(|e| usage(format!("{shown}: {e}")))?;
-    let set = read_measurements(&args.measurements)?;
-    let sigma = parse_sigma(&args.sigma)?;
-    let params = args
-        .params
-        .iter()
-        .map(|p| parse_param(p))
-        .collect::<Result<Vec<_>, _>>()?;
-    let p = check_parameters(&params).map_err(|e| usage(format!("--param: {}", e.message)))?;
-    let spec = campaign_spec(&base, &set, p.max);
-    let alpha = spec
-        .validate()
-        .map_err(|e| usage(format!("{shown}: {e}")))?
-        .params
-        .scale_alpha;
-    crate::campaign::admission::preflight(&spec).map_err(|e| {
-        usage(format!(
-            "{shown} (run to {:.0} m for the calibration): {e}",
-            spec.distance_m
-        ))
-    })?;
-    let new_wheel = spec
-        .wheel
-        .load(ProfileKind::Wheel, "wheel")
-        .map_err(|e| usage(format!("{shown}: {e}")))?;
-
-    // The one campaign, in DIR/campaign/ as `railwear run --out` writes it; resumed when an
-    // earlier calibration with the same spec stopped.
-    let dir = args.out.join("campaign");
-    std::fs::create_dir_all(&dir).map_err(|e| super::run::io_err(&dir, e))?;
-    let spec_text = serde_json::to_string_pretty(&spec).map_err(json_err)?;
+/// Run `spec` in `dir` as `railwear run --out` writes a run: a finished run with the same spec
+/// is reused, a stopped one resumed from its checkpoint. With `cancel` the run has no progress
+/// bar or Ctrl-C handler of its own (the caller's flag stops it).
+fn campaign_in(dir: &Path, spec: &CampaignSpec, cancel: Option<&AtomicBool>) -> Result<History, CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| super::run::io_err(dir, e))?;
+    let spec_text = serde_json::to_string_pretty(spec).map_err(json_err)?;
     let resumable = dir.join("checkpoint.json").is_file()
         && std::fs::read_to_string(dir.join("spec.json")).is_ok_and(|t| t == spec_text);
     // A finished campaign (not a stopped one, whose history.json is written too) is reused.
@@ -161,51 +144,54 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<(), CliError> {
         .flatten()
         .and_then(|t| serde_json::from_str::<History>(&t).ok())
         .filter(|h| matches!(h.end_reason.as_deref(), Some("distance" | "limit" | "max_steps")));
-    let history = if let Some(h) = finished {
-        h
-    } else {
-        let resume = if resumable {
-            let r = resume_from(&dir, None)?;
+    if let Some(h) = finished {
+        return Ok(h);
+    }
+    let resume = if resumable {
+        let r = resume_from(dir, None)?;
+        if cancel.is_none() {
             eprintln!(
                 "resuming the calibration's campaign from step {}",
                 r.checkpoint.step
             );
-            Some((r.checkpoint, r.history))
-        } else {
-            super::run::clear_run_outputs(&dir)?;
-            write(&dir.join("spec.json"), &spec_text)?;
-            None
-        };
-        let (result, history) = execute(&spec, Some(&dir), resume)?;
-        match result {
-            Err(e) => {
-                return Err(CliError {
-                    message: format!("the calibration's campaign failed: {e}"),
-                    code: 1,
-                });
-            }
-            Ok(end) if matches!(end.status, EndStatus::Cancelled | EndStatus::Stopped) => {
-                return Err(CliError {
-                    message: format!(
-                        "stopped; run the same command again to go on from step {}",
-                        end.steps
-                    ),
-                    code: 130,
-                });
-            }
-            Ok(_) => {}
         }
-        history
+        Some((r.checkpoint, r.history))
+    } else {
+        super::run::clear_run_outputs(dir)?;
+        write(&dir.join("spec.json"), &spec_text)?;
+        None
     };
-    let (report, comparison) =
-        report(&base, &set, &p, &sigma, &history, alpha, Some(&new_wheel)).map_err(|e| CliError {
-            message: format!("{e}"),
+    let (result, history) = match cancel {
+        None => execute(spec, Some(dir), resume)?,
+        Some(c) => run_in(spec, Some(dir), resume, c, None)?,
+    };
+    match result {
+        Err(e) => Err(CliError {
+            message: format!("the calibration's campaign in {} failed: {e}", dir.display()),
             code: 1,
-        })?;
-    let calibrated = calibrated_spec(&base, report.parameters[0].value);
+        }),
+        Ok(end) if matches!(end.status, EndStatus::Cancelled | EndStatus::Stopped) => Err(CliError {
+            message: format!(
+                "stopped; run the same command again to go on from step {}",
+                end.steps
+            ),
+            code: 130,
+        }),
+        Ok(_) => Ok(history),
+    }
+}
+
+/// Write calibration.json, comparison.json and calibrated-spec.json, and print the report.
+fn finish(
+    args: &CalibrateArgs,
+    base: &CampaignSpec,
+    report: &crate::measure::calibration::CalibrationReport,
+    comparison: &crate::measure::Comparison,
+) -> Result<(), CliError> {
+    let calibrated = calibrated_spec_of(base, report).map_err(usage)?;
     let shown_report = Finished {
         status: "succeeded",
-        report: &report,
+        report,
     };
     write(
         &args.out.join("calibration.json"),
@@ -213,7 +199,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<(), CliError> {
     )?;
     write(
         &args.out.join("comparison.json"),
-        &serde_json::to_string_pretty(&comparison).map_err(json_err)?,
+        &serde_json::to_string_pretty(comparison).map_err(json_err)?,
     )?;
     write(
         &args.out.join("calibrated-spec.json"),
@@ -225,10 +211,20 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<(), CliError> {
             serde_json::to_string_pretty(&shown_report).map_err(json_err)?
         ),
         OutputFormat::Table => {
-            let f = &report.parameters[0];
+            for f in &report.parameters {
+                println!(
+                    "{} = {:.4} (95 % interval {:.4}..{:.4})",
+                    f.path, f.value, f.interval[0], f.interval[1]
+                );
+            }
             println!(
-                "wear.scale = {:.4} (95 % interval {:.4}..{:.4}), {} residuals, 1 campaign",
-                f.value, f.interval[0], f.interval[1], report.n
+                "{} residuals, {} campaign(s){}",
+                report.n,
+                report.runs,
+                match report.converged {
+                    Some(false) => format!(", the search stopped at its cap of {MAX_RUNS} campaigns"),
+                    _ => String::new(),
+                }
             );
             for (m, rms) in &report.residuals {
                 println!("  {:<18} RMS {:.3} mm", m.as_str(), rms);
@@ -246,6 +242,225 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// Run the subcommand.
+pub fn run_calibrate(args: CalibrateArgs) -> Result<(), CliError> {
+    let base = read_spec(&args.spec)?;
+    let shown = args.spec.display().to_string();
+    base.validate().map_err(|e| usage(format!("{shown}: {e}")))?;
+    let set = read_measurements(&args.measurements)?;
+    let sigma = parse_sigma(&args.sigma)?;
+    let params = args
+        .params
+        .iter()
+        .map(|p| parse_param(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let field = |e: crate::FieldError| usage(format!("--param: {}: {}", e.field, e.message));
+    let params = check_parameters(&params).map_err(field)?;
+    let start = check_against(&base, &params).map_err(field)?;
+    if params.len() > 1 || params[0].path != "wear.scale" {
+        return search(&args, &base, &set, &sigma, &params, &start);
+    }
+    let p = &params[0];
+    let spec = campaign_spec(&base, &set, p.max);
+    let alpha = spec
+        .validate()
+        .map_err(|e| usage(format!("{shown}: {e}")))?
+        .params
+        .scale_alpha;
+    crate::campaign::admission::preflight(&spec).map_err(|e| {
+        usage(format!(
+            "{shown} (run to {:.0} m for the calibration): {e}",
+            spec.distance_m
+        ))
+    })?;
+    let new_wheel = spec
+        .wheel
+        .load(ProfileKind::Wheel, "wheel")
+        .map_err(|e| usage(format!("{shown}: {e}")))?;
+    // The one campaign, in DIR/campaign/ as `railwear run --out` writes it; resumed when an
+    // earlier calibration with the same spec stopped.
+    let history = campaign_in(&args.out.join("campaign"), &spec, None)?;
+    let (report, comparison) =
+        report(&base, &set, p, &sigma, &history, alpha, Some(&new_wheel)).map_err(|e| CliError {
+            message: format!("{e}"),
+            code: 1,
+        })?;
+    finish(&args, &base, &report, &comparison)
+}
+
+/// A trial's folder under DIR/trials/: its parameter values.
+fn trial_dir(out: &Path, problem: &Problem, key: &[i64]) -> PathBuf {
+    let name: Vec<String> = problem
+        .searched
+        .iter()
+        .zip(Problem::values(key))
+        .map(|(p, v)| format!("{}={v:.6}", p.path))
+        .collect();
+    out.join("trials").join(name.join(","))
+}
+
+/// A calibration of more than `wear.scale`: the search of [`crate::measure::search`], its trials
+/// run two at a time (or as many as the machine has cores) in DIR/trials/, each resumable.
+fn search(
+    args: &CalibrateArgs,
+    base: &CampaignSpec,
+    set: &MeasurementSet,
+    sigma: &BTreeMap<Metric, f64>,
+    params: &[ParamRange],
+    start: &[f64],
+) -> Result<(), CliError> {
+    let shown = args.spec.display().to_string();
+    let problem = Problem::new(params, start, base.wear.scale);
+    let alpha = base
+        .validate()
+        .map_err(|e| usage(format!("{shown}: {e}")))?
+        .params
+        .scale_alpha;
+    let new_wheel = base
+        .wheel
+        .load(ProfileKind::Wheel, "wheel")
+        .map_err(|e| usage(format!("{shown}: {e}")))?;
+    let obs = Observations::new(set, sigma, Some(&new_wheel));
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let c = cancel.clone();
+        let _ = ctrlc::set_handler(move || {
+            if c.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\nstopping the running trials after their current step (Ctrl-C again to abort)…");
+        });
+    }
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(MAX_RUNS as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} campaigns {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let jobs = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let mut histories: BTreeMap<Key, History> = BTreeMap::new();
+    let mut done: BTreeMap<Key, TrialFit> = BTreeMap::new();
+    let fit_of = |h: &History| {
+        trial_fit(
+            &problem,
+            &ScaledHistory {
+                history: h,
+                scale: base.wear.scale,
+                limit: h.limit.as_ref(),
+                new_wheel: Some(&new_wheel),
+                alpha,
+            },
+            &obs,
+        )
+    };
+    let (best, converged) = loop {
+        match next(&problem, &done) {
+            Next::Done { best, converged } => break (best, converged),
+            Next::Run(keys) => {
+                let mut specs = Vec::new();
+                for k in &keys {
+                    let spec =
+                        trial_spec(base, &problem, k, set).map_err(|e| usage(format!("{shown}: {e}")))?;
+                    crate::campaign::admission::preflight(&spec).map_err(|e| {
+                        usage(format!(
+                            "{shown} (trial {}): {e}",
+                            trial_dir(&args.out, &problem, k).display()
+                        ))
+                    })?;
+                    specs.push((k.clone(), spec));
+                }
+                for chunk in specs.chunks(jobs.max(1)) {
+                    let results: Vec<Result<History, CliError>> = std::thread::scope(|scope| {
+                        let handles: Vec<_> = chunk
+                            .iter()
+                            .map(|(k, spec)| {
+                                let dir = trial_dir(&args.out, &problem, k);
+                                let cancel = &cancel;
+                                scope.spawn(move || campaign_in(&dir, spec, Some(cancel)))
+                            })
+                            .collect();
+                        handles
+                            .into_iter()
+                            .map(|h| {
+                                h.join().unwrap_or_else(|_| {
+                                    Err(CliError {
+                                        message: "a trial's campaign panicked".into(),
+                                        code: 1,
+                                    })
+                                })
+                            })
+                            .collect()
+                    });
+                    for ((k, _), r) in chunk.iter().zip(results) {
+                        let h = r?;
+                        done.insert(k.clone(), fit_of(&h));
+                        histories.insert(k.clone(), h);
+                    }
+                    if let Some(b) = &bar {
+                        b.set_position(done.len() as u64);
+                        let s = done.values().map(|t| t.ssq).fold(f64::INFINITY, f64::min);
+                        b.set_message(format!("· best weighted sum of squares {s:.2}"));
+                    }
+                }
+            }
+        }
+    };
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let trials: Vec<Trial> = histories
+        .iter()
+        .map(|(k, h)| Trial {
+            key: k.clone(),
+            history: ScaledHistory {
+                history: h,
+                scale: base.wear.scale,
+                limit: h.limit.as_ref(),
+                new_wheel: Some(&new_wheel),
+                alpha,
+            },
+            fit: done[k],
+        })
+        .collect();
+    let report = search_report(&problem, &trials, &best, converged, &obs, sigma).ok_or_else(|| CliError {
+        message: "no trial's campaign predicts the records at any admissible wear.scale".into(),
+        code: 1,
+    })?;
+    // Every record beside the best trial's prediction at the fitted scale.
+    let mut at_fit = histories[&best].clone();
+    let c = done[&best].scale;
+    for s in &mut at_fit.steps {
+        s.distance_m *= base.wear.scale / c;
+    }
+    if let Some(l) = &mut at_fit.limit {
+        l.distance_m *= base.wear.scale / c;
+    }
+    let comparison = crate::measure::compare(&at_fit, set, Some(&new_wheel), alpha);
+    let rows: Vec<serde_json::Value> = trials
+        .iter()
+        .map(|t| {
+            let values: serde_json::Map<String, serde_json::Value> = problem
+                .searched
+                .iter()
+                .zip(Problem::values(&t.key))
+                .map(|(p, v)| (p.path.clone(), serde_json::json!(v)))
+                .collect();
+            serde_json::json!({"values": values, "wear_scale": t.fit.scale,
+                "weighted_ssq": t.fit.ssq.is_finite().then_some(t.fit.ssq), "n": t.fit.n,
+                "dir": trial_dir(&args.out, &problem, &t.key)})
+        })
+        .collect();
+    write(
+        &args.out.join("trials.json"),
+        &serde_json::to_string_pretty(&rows).map_err(json_err)?,
+    )?;
+    finish(args, base, &report, &comparison)
 }
 
 /// `railwear bench calibration`: the R = −600 m curve of tests/calibration_scale.rs (0.5 mm
@@ -348,6 +563,94 @@ pub fn bench() -> Result<(), CliError> {
         fit.value,
         fit.interval[0],
         fit.interval[1]
+    );
+    Ok(())
+}
+
+/// `railwear bench calibration-search`: the case of [`bench`] with records of a truth at
+/// `wear.scale` 2 and `wear.flange_scale` 0.5 (Sd, Sh, qR, rolling radius and hollow of both
+/// wheels at six distances, noise-free), calibrated for both from (1, 1) over 0.05..20 and
+/// 0.1..10 in a temporary folder; prints the campaigns it ran (the cap is
+/// [`MAX_RUNS`]), its wall time beside one campaign's, and the fitted values.
+pub fn bench_search() -> Result<(), CliError> {
+    let spec_json = |scale: f64, flange: f64, distance_m: f64| {
+        serde_json::json!({
+            "distance_m": distance_m,
+            "rig": {"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0},
+            "speed_m_s": 22.0,
+            "wear": {"scale": scale, "flange_scale": flange, "max_depth_per_step_mm": 0.5},
+            "contact": {"fastsim_grid": [25, 25]},
+            "simulation": {"time_per_step_s": 0.3, "settle_s": 1.5, "sample_dt_s": 0.01, "max_steps": 200}
+        })
+    };
+    let truth: CampaignSpec = serde_json::from_value(spec_json(2.0, 0.5, 1e8)).map_err(json_err)?;
+    let t0 = std::time::Instant::now();
+    let mut h = History::default();
+    let end = run(
+        &truth,
+        None,
+        &mut |s| {
+            h.steps.push(s.metrics);
+            Control::Continue
+        },
+        &AtomicBool::new(false),
+    )
+    .map_err(|e| CliError {
+        message: e.to_string(),
+        code: 1,
+    })?;
+    let campaign_s = t0.elapsed().as_secs_f64();
+    let Some(limit) = end.limit else {
+        return Err(CliError {
+            message: "the bench truth reached no limit".into(),
+            code: 1,
+        });
+    };
+    let mut csv = String::from("distance_m,side,sd_mm,sh_mm,qr_mm,rolling_radius_mm,hollow_mm\n");
+    for i in 1..=6 {
+        let d = limit.distance_m * 0.15 * f64::from(i);
+        for side in [crate::measure::Side::Left, crate::measure::Side::Right] {
+            let v = |m| crate::measure::predicted(&h, side, m, d).unwrap_or(f64::NAN);
+            csv.push_str(&format!(
+                "{d},{},{},{},{},{},{}\n",
+                side.as_str(),
+                v(Metric::SdMm),
+                v(Metric::ShMm),
+                v(Metric::QrMm),
+                v(Metric::RollingRadiusMm),
+                v(Metric::HollowMm)
+            ));
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("railwear-bench-search-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| super::run::io_err(&dir, e))?;
+    write(&dir.join("base.json"), &spec_json(1.0, 1.0, 1000.0).to_string())?;
+    write(&dir.join("shop.csv"), &csv)?;
+    let args = CalibrateArgs {
+        spec: dir.join("base.json"),
+        measurements: dir.join("shop.csv"),
+        params: vec!["wear.scale=0.05..20".into(), "wear.flange_scale=0.1..10".into()],
+        sigma: Vec::new(),
+        out: dir.join("out"),
+        format: OutputFormat::Table,
+    };
+    let t1 = std::time::Instant::now();
+    let result = run_calibrate(args);
+    let cal_s = t1.elapsed().as_secs_f64();
+    let report = std::fs::read_to_string(dir.join("out/calibration.json"));
+    let _ = std::fs::remove_dir_all(&dir);
+    result?;
+    let v: serde_json::Value =
+        serde_json::from_str(&report.map_err(|e| usage(e.to_string()))?).map_err(json_err)?;
+    println!(
+        "calibration of wear.scale and wear.flange_scale (R = -600 m curve, truth 2 and 0.5): {} campaigns (cap {MAX_RUNS}, converged {}), \
+         {cal_s:.1} s = {:.1} x one campaign ({campaign_s:.2} s); wear.scale {:.4}, wear.flange_scale {:.4}",
+        v["runs"],
+        v["converged"],
+        cal_s / campaign_s,
+        v["parameters"][0]["value"].as_f64().unwrap_or(f64::NAN),
+        v["parameters"][1]["value"].as_f64().unwrap_or(f64::NAN)
     );
     Ok(())
 }

@@ -458,7 +458,6 @@ pub(super) fn execute(
             eprintln!("\nstopping after the current step (Ctrl-C again to abort)…");
         });
     }
-    let total = spec.total_distance_m();
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -469,6 +468,25 @@ pub(super) fn execute(
     } else {
         None
     };
+    run_in(spec, out, resume, &cancel, bar)
+}
+
+/// [`execute`] without its own Ctrl-C handler: stopped by `cancel`, with `bar` (if any) showing
+/// this run's progress.
+pub(super) fn run_in(
+    spec: &CampaignSpec,
+    out: Option<&Path>,
+    resume: Option<(Checkpoint, History)>,
+    cancel: &AtomicBool,
+    bar: Option<indicatif::ProgressBar>,
+) -> Result<
+    (
+        Result<crate::campaign::RunEnd, crate::campaign::CampaignError>,
+        History,
+    ),
+    CliError,
+> {
+    let total = spec.total_distance_m();
     let (checkpoint, mut history) = match resume {
         Some((c, h)) => (Some(c), h),
         None => (None, History::default()),
@@ -494,7 +512,7 @@ pub(super) fn execute(
         history.steps.push(s.metrics);
         Control::Continue
     };
-    let result = run(spec, checkpoint.as_ref(), &mut on_step, &cancel);
+    let result = run(spec, checkpoint.as_ref(), &mut on_step, cancel);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

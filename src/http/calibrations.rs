@@ -1,18 +1,19 @@
-//! The calibration routes: `wear.scale` fitted to a measurement set, on the workers.
+//! The calibration routes: spec parameters fitted to a measurement set, on the workers.
 //!
 //! - `POST /calibrations` — body `{"base": SPEC, "measurements": ID or {"records": [...]},
-//!   "parameters": [{"path": "wear.scale", "min", "max"}], "name"?, "sigma_mm"?: {METRIC: σ}}`
+//!   "parameters": [{"path", "min", "max"}, …], "name"?, "sigma_mm"?: {METRIC: σ}}`
 //!   → 202 `{"id", "status": "queued", "campaign_ids"}` with `Location: /calibrations/{id}`.
 //!   Checked before anything is stored (422 naming the field: `parameters[0].max`,
-//!   `measurements.records[2].sd_mm`, `base.wear.law`); then its one campaign
-//!   ([`crate::measure::calibration::campaign_spec`]) is queued like any, so the workers run it
-//!   with the same queue, leases and crash-resume.
+//!   `measurements.records[2].sd_mm`, `base.wear.law`). `wear.scale` alone queues one campaign
+//!   ([`crate::measure::calibration::campaign_spec`]); more parameters queue the search's
+//!   initial simplex, and the workers queue each later trial ([`crate::worker::calibration`]).
+//!   Every campaign is queued, leased and resumed like any.
 //! - `GET /calibrations?limit=&offset=&before_id=` — newest first.
 //! - `GET /calibrations/{id}` — `{"status", "parameters": [{"path", "value", "interval",
 //!   "range"}], "residuals", "reprofile", "campaign_ids", "runs", …}`: the fit is read from the
-//!   campaign's stored history each time (values null until it has succeeded), so a worker's
+//!   campaigns' stored histories each time (values null until it has succeeded), so a worker's
 //!   crash leaves nothing of the calibration's own to recover.
-//! - `GET /calibrations/{id}/spec` — the base spec with the fitted scale (409 until succeeded).
+//! - `GET /calibrations/{id}/spec` — the base spec with the fitted values (409 until succeeded).
 //! - `POST /calibrations/{id}/cancel`, `DELETE /calibrations/{id}` — by the campaigns' rules.
 
 use std::collections::BTreeMap;
@@ -23,7 +24,7 @@ use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::{Json, Router};
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::campaigns::{listing, listing_page, path_param, positive_id};
@@ -31,10 +32,12 @@ use super::{ApiError, ApiJson, AppState, run_blocking};
 use crate::FieldError;
 use crate::campaign::{CampaignSpec, History, LimitCrossing, StepMetrics};
 use crate::measure::calibration::{self, ParamRange};
-use crate::measure::{MeasurementInput, MeasurementSet, Metric};
+use crate::measure::search::{self, MAX_RUNS, Next};
+use crate::measure::{MeasurementInput, Metric};
 use crate::profile::ProfileKind;
-use crate::store::calibrations::{NewCalibration, StoredCalibration};
-use crate::store::{DeleteOutcome, Status};
+use crate::store::calibrations::{NewCalibration, NewTrial, StoredCalibration};
+use crate::store::{CancelOutcome, DeleteOutcome, Status};
+use crate::worker::calibration::{self as calibration_worker, SearchState, StoredRequest, trial_rows};
 use crate::worker::runner::parse_spec;
 
 /// Largest page of `GET /calibrations`.
@@ -62,19 +65,6 @@ struct Request {
     sigma_mm: BTreeMap<Metric, f64>,
 }
 
-/// What is stored of a request, checked.
-#[derive(Debug, Serialize, Deserialize)]
-struct Stored {
-    /// The base spec, normalised by the runner.
-    base: Value,
-    /// The measurement set itself (a stored set is copied: deleting it later changes nothing).
-    measurements: MeasurementSet,
-    /// The stored set it came from, if any.
-    measurements_id: Option<i64>,
-    parameter: ParamRange,
-    sigma_mm: BTreeMap<Metric, f64>,
-}
-
 fn not_found(id: i64) -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "id", format!("no calibration {id}"))
 }
@@ -84,7 +74,7 @@ fn parse_id(s: &str) -> Result<i64, ApiError> {
 }
 
 async fn submit(State(st): State<AppState>, ApiJson(req): ApiJson<Request>) -> Result<Response, ApiError> {
-    let param = calibration::check_parameters(&req.parameters)?;
+    let params = calibration::check_parameters(&req.parameters)?;
     calibration::check_sigma(&req.sigma_mm)?;
     let name = req.name.clone().unwrap_or_else(|| "calibration".into());
     if name.chars().count() > 200 {
@@ -131,40 +121,66 @@ async fn submit(State(st): State<AppState>, ApiJson(req): ApiJson<Request>) -> R
     };
     let runner = st.shared.runner.clone();
     let base = req.base;
-    let (stored, valid) = run_blocking("calibration validation", move || {
+    let sigma_mm = req.sigma_mm;
+    let (stored, trials, search) = run_blocking("calibration validation", move || {
         let set = match set_input {
             Ok(input) => input.validate().map_err(|e| e.within("measurements"))?,
             Err(set) => set,
         };
         let base = runner.validate(&base).map_err(|e| e.within("base"))?.spec;
         let spec: CampaignSpec = parse_spec(&base).map_err(|e| e.within("base"))?;
-        let campaign = calibration::campaign_spec(&spec, &set, param.max);
-        let value = serde_json::to_value(&campaign)
-            .map_err(|e| FieldError::new("base", format!("cannot be written back: {e}")))?;
-        let valid = runner.validate(&value).map_err(|e| {
-            FieldError::new(
-                format!("base.{}", e.field).trim_end_matches('.').to_string(),
-                format!(
-                    "the calibration's campaign (run to {:.0} m): {}",
-                    campaign.distance_m, e.message
-                ),
-            )
-        })?;
-        Ok((
-            Stored {
+        let start = calibration::check_against(&spec, &params)?;
+        if params.len() == 1 && params[0].path == "wear.scale" {
+            let campaign = calibration::campaign_spec(&spec, &set, params[0].max);
+            let value = serde_json::to_value(&campaign)
+                .map_err(|e| FieldError::new("base", format!("cannot be written back: {e}")))?;
+            let valid = runner.validate(&value).map_err(|e| {
+                FieldError::new(
+                    format!("base.{}", e.field).trim_end_matches('.').to_string(),
+                    format!(
+                        "the calibration's campaign (run to {:.0} m): {}",
+                        campaign.distance_m, e.message
+                    ),
+                )
+            })?;
+            let stored = StoredRequest {
                 base,
                 measurements: set,
                 measurements_id: set_id,
-                parameter: param,
-                sigma_mm: req.sigma_mm,
-            },
-            valid,
-        ))
+                parameter: Some(params[0].clone()),
+                parameters: Vec::new(),
+                start: Vec::new(),
+                sigma_mm,
+            };
+            let trial = NewTrial {
+                spec: valid.spec,
+                total_distance_m: valid.total_distance_m,
+            };
+            return Ok((stored, vec![trial], None));
+        }
+        let stored = StoredRequest {
+            base,
+            measurements: set,
+            measurements_id: set_id,
+            parameter: None,
+            parameters: params,
+            start,
+            sigma_mm,
+        };
+        let problem = stored
+            .problem(&spec)
+            .ok_or_else(|| FieldError::new("parameters", "not a search"))?;
+        let Next::Run(keys) = search::next(&problem, &BTreeMap::new()) else {
+            return Err(FieldError::new("parameters", "the search has no first trials").into());
+        };
+        let trials = calibration_worker::trial_campaigns(runner.as_ref(), &stored, &keys)
+            .map_err(|e| FieldError::new("parameters", e))?;
+        Ok((stored, trials, Some("searching".to_string())))
     })
     .await?;
     let request = serde_json::to_string(&stored)
         .map_err(|e| ApiError::internal(&format!("calibration request: {e}")))?;
-    let (id, cid) = st
+    let (id, cids) = st
         .shared
         .store
         .insert_calibration(
@@ -172,28 +188,96 @@ async fn submit(State(st): State<AppState>, ApiJson(req): ApiJson<Request>) -> R
             &NewCalibration {
                 name,
                 request,
-                spec: valid.spec,
-                total_distance_m: valid.total_distance_m,
+                campaigns: trials,
+                search,
             },
         )
         .await?;
-    st.shared.wake.notify_one();
+    st.shared.wake.notify_waiters();
     Ok((
         StatusCode::ACCEPTED,
         [(header::LOCATION, format!("/calibrations/{id}"))],
-        Json(json!({"id": id, "status": "queued", "campaign_ids": [cid]})),
+        Json(json!({"id": id, "status": "queued", "campaign_ids": cids})),
     )
         .into_response())
 }
 
+/// A search's view: the state its trials are in and, once it is over, the fit.
+async fn search_view(
+    st: &AppState,
+    c: &StoredCalibration,
+    stored: StoredRequest,
+    mut out: Value,
+) -> Result<(Value, Option<Value>), ApiError> {
+    out["max_runs"] = json!(MAX_RUNS);
+    out["parameters"] = Value::Array(
+        stored
+            .parameters
+            .iter()
+            .map(|p| json!({"path": p.path, "value": null, "interval": null, "range": [p.min, p.max]}))
+            .collect(),
+    );
+    match c.search.as_deref() {
+        Some("cancelled") => {
+            out["status"] = json!("cancelled");
+            return Ok((out, None));
+        }
+        Some(s) if s.starts_with("failed: ") => {
+            out["status"] = json!("failed");
+            out["error"] = json!(s.trim_start_matches("failed: "));
+            return Ok((out, None));
+        }
+        _ => {}
+    }
+    let rows = trial_rows(&st.shared.store, c).await?;
+    let finished = rows.iter().filter(|r| r.campaign.status.is_terminal()).count();
+    let any_running = rows.iter().any(|r| r.campaign.status == Status::Running);
+    out["progress"] = json!(finished as f64 / MAX_RUNS as f64);
+    let state = run_blocking("calibration search", move || {
+        calibration_worker::evaluate(&stored, &rows).map_err(|e| ApiError::internal(&e))
+    })
+    .await?;
+    match state {
+        SearchState::Ended { status, error } => {
+            out["status"] = json!(status.as_str());
+            if let Some(e) = error {
+                out["error"] = json!(e);
+            }
+            Ok((out, None))
+        }
+        SearchState::Running | SearchState::Need(_) => {
+            out["status"] = json!(if any_running || finished > 0 {
+                "running"
+            } else {
+                "queued"
+            });
+            Ok((out, None))
+        }
+        SearchState::Failed(e) => {
+            out["status"] = json!("failed");
+            out["error"] = json!(e);
+            Ok((out, None))
+        }
+        SearchState::Done(done) => {
+            let (report, _, spec) = *done;
+            out["status"] = json!("succeeded");
+            out["progress"] = json!(1.0);
+            let v = serde_json::to_value(&report).map_err(|e| ApiError::internal(&format!("report: {e}")))?;
+            if let Value::Object(m) = v {
+                for (k, v) in m {
+                    out[k] = v;
+                }
+            }
+            let spec = serde_json::to_value(spec).ok();
+            Ok((out, spec))
+        }
+    }
+}
+
 /// A calibration as the API shows it: the campaign's status and, once it succeeded, the fit.
 async fn view(st: &AppState, c: &StoredCalibration) -> Result<(Value, Option<Value>), ApiError> {
-    let stored: Stored = serde_json::from_str(&c.request)
+    let stored: StoredRequest = serde_json::from_str(&c.request)
         .map_err(|e| ApiError::internal(&format!("calibration {}: stored request: {e}", c.id)))?;
-    let campaign = match c.campaign_ids.first() {
-        Some(cid) => st.shared.store.get(*cid).await?,
-        None => None,
-    };
     let mut out = json!({
         "id": c.id,
         "name": c.name,
@@ -201,11 +285,18 @@ async fn view(st: &AppState, c: &StoredCalibration) -> Result<(Value, Option<Val
         "campaign_ids": c.campaign_ids,
         "runs": c.campaign_ids.len(),
         "measurements_id": stored.measurements_id,
-        "parameters": [{"path": stored.parameter.path, "value": null, "interval": null,
-                        "range": [stored.parameter.min, stored.parameter.max]}],
         "residuals": {},
         "reprofile": null,
     });
+    let Some(parameter) = stored.parameter.clone() else {
+        return search_view(st, c, stored, out).await;
+    };
+    let campaign = match c.campaign_ids.first() {
+        Some(cid) => st.shared.store.get(*cid).await?,
+        None => None,
+    };
+    out["parameters"] = json!([{"path": parameter.path, "value": null, "interval": null,
+                                "range": [parameter.min, parameter.max]}]);
     let Some(camp) = campaign else {
         out["status"] = json!("cancelled");
         out["error"] = json!("its campaign was deleted");
@@ -239,7 +330,7 @@ async fn view(st: &AppState, c: &StoredCalibration) -> Result<(Value, Option<Val
         let fit = calibration::report(
             &base,
             &stored.measurements,
-            &stored.parameter,
+            &parameter,
             &stored.sigma_mm,
             &history,
             valid.params.scale_alpha,
@@ -315,14 +406,18 @@ async fn list(
     let (rows, total) = st.shared.store.list_calibrations(probe).await?;
     let mut items = Vec::with_capacity(rows.len());
     for c in &rows {
-        let status = match c.campaign_ids.first() {
-            Some(cid) => st
+        let status = match (c.search.as_deref(), c.campaign_ids.first()) {
+            (Some("searching"), _) => "running",
+            (Some("done"), _) => "succeeded",
+            (Some("cancelled"), _) => "cancelled",
+            (Some(_), _) => "failed",
+            (None, Some(cid)) => st
                 .shared
                 .store
                 .get(*cid)
                 .await?
                 .map_or("cancelled", |x| x.status.as_str()),
-            None => "cancelled",
+            (None, None) => "cancelled",
         };
         items.push(json!({"id": c.id, "name": c.name, "created_at": c.created_at,
                           "campaign_ids": c.campaign_ids, "status": status}));
@@ -338,6 +433,9 @@ async fn cancel(
 ) -> Result<Response, ApiError> {
     let id = parse_id(&path_param(id)?)?;
     let c = load(&st, id).await?;
+    if c.search.is_some() {
+        return cancel_search(&st, &c).await;
+    }
     let Some(&cid) = c.campaign_ids.first() else {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
@@ -367,5 +465,39 @@ async fn remove(
             format!("calibration {id} is running; cancel it first"),
         )),
         DeleteOutcome::Deleted => Ok(StatusCode::NO_CONTENT.into_response()),
+    }
+}
+
+/// Cancel a search: no more trials are queued, and its queued or running trials are cancelled
+/// by the campaigns' rule (202 while one is still stopping, 200 when all have ended; 409 when
+/// the search had already ended).
+async fn cancel_search(st: &AppState, c: &StoredCalibration) -> Result<Response, ApiError> {
+    let id = c.id;
+    if !st.shared.store.end_search(id, "cancelled").await? {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "id",
+            format!("calibration {id} has already ended"),
+        ));
+    }
+    let mut stopping = false;
+    for &cid in &c.campaign_ids {
+        match st.shared.store.request_cancel(cid).await? {
+            CancelOutcome::Requested => {
+                st.shared.signal_cancel(cid);
+                stopping = true;
+            }
+            CancelOutcome::Cancelled => st.shared.changed(cid),
+            CancelOutcome::NotFound | CancelOutcome::AlreadyEnded(_) => {}
+        }
+    }
+    if stopping {
+        Ok((
+            StatusCode::ACCEPTED,
+            Json(json!({"id": id, "status": "running", "cancel_requested": true})),
+        )
+            .into_response())
+    } else {
+        Ok(Json(json!({"id": id, "status": "cancelled"})).into_response())
     }
 }

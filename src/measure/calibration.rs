@@ -17,6 +17,9 @@ use crate::profile::Profile;
 pub const INTERVAL_METHOD: &str =
     "profile likelihood (chi-square 1 dof, 95 %), widened in quadrature by the numerics' ±4 %";
 
+/// How the intervals of a search over campaigns are made ([`super::search`]).
+pub const INTERVAL_METHOD_SEARCH: &str = "profile likelihood (chi-square 1 dof, 95 %) on a quadratic response surface over the trials (wear.scale: over each trial's own history), widened in quadrature by the numerics' ±4 %";
+
 /// The widest search range of `wear.scale` (the spec's own range of the field).
 pub const SCALE_RANGE: (f64, f64) = (1e-3, 1e3);
 
@@ -32,37 +35,124 @@ pub struct ParamRange {
     pub max: f64,
 }
 
-/// Check the parameters (errors name `parameters[i].FIELD`): one, `wear.scale`, with
-/// 0.001 ≤ min < max ≤ 1000.
-pub fn check_parameters(params: &[ParamRange]) -> Result<ParamRange, FieldError> {
-    let Some(p) = params.first() else {
+/// Most parameters in one calibration: `wear.scale` and three searched over campaigns.
+pub const MAX_PARAMETERS: usize = 4;
+
+/// Check the parameters (errors name `parameters[i].FIELD`): one to [`MAX_PARAMETERS`], each a
+/// spec path named once (not `distance_m`, which the calibration sets), with 0 < min < max (the
+/// search is in log θ); `wear.scale` within [`SCALE_RANGE`].
+pub fn check_parameters(params: &[ParamRange]) -> Result<Vec<ParamRange>, FieldError> {
+    if params.is_empty() {
         return Err(FieldError::new(
             "parameters",
-            "give the parameter to fit: [{\"path\": \"wear.scale\", \"min\": 0.05, \"max\": 20}]",
-        ));
-    };
-    if params.len() > 1 {
-        return Err(FieldError::new(
-            "parameters[1]",
-            "one parameter, wear.scale, can be calibrated at present (fitting more needs a campaign per trial and is not built yet)",
+            "give the parameters to fit: [{\"path\": \"wear.scale\", \"min\": 0.05, \"max\": 20}]",
         ));
     }
-    if p.path != "wear.scale" {
+    if params.len() > MAX_PARAMETERS {
         return Err(FieldError::new(
-            "parameters[0].path",
-            format!("'{}': only wear.scale can be calibrated at present", p.path),
+            format!("parameters[{MAX_PARAMETERS}]"),
+            format!(
+                "at most {MAX_PARAMETERS} parameters (each beyond wear.scale is searched over campaigns, at most {} in all)",
+                super::search::MAX_RUNS
+            ),
         ));
     }
-    let (lo, hi) = SCALE_RANGE;
-    crate::error::check_range("parameters[0].min", p.min, lo, hi, "")?;
-    crate::error::check_range("parameters[0].max", p.max, lo, hi, "")?;
-    if p.max <= p.min {
-        return Err(FieldError::new(
-            "parameters[0].max",
-            format!("must be above min ({}), got {}", p.min, p.max),
-        ));
+    for (i, p) in params.iter().enumerate() {
+        let f = |field: &str| format!("parameters[{i}].{field}");
+        crate::sweep::path::SpecPath::parse(&p.path).map_err(|e| FieldError::new(f("path"), e))?;
+        if p.path == "distance_m" {
+            return Err(FieldError::new(
+                f("path"),
+                "distance_m is set by the calibration (its campaigns run far enough for every record)",
+            ));
+        }
+        if params[..i].iter().any(|q| q.path == p.path) {
+            return Err(FieldError::new(f("path"), format!("'{}' is named twice", p.path)));
+        }
+        let (lo, hi) = if p.path == "wear.scale" {
+            SCALE_RANGE
+        } else {
+            (f64::MIN_POSITIVE, f64::MAX)
+        };
+        for (field, v) in [("min", p.min), ("max", p.max)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(FieldError::new(
+                    f(field),
+                    format!("must be a positive number (the search is in log of the value), got {v}"),
+                ));
+            }
+            crate::error::check_range(&f(field), v, lo, hi, "")?;
+        }
+        if p.max <= p.min {
+            return Err(FieldError::new(
+                f("max"),
+                format!("must be above min ({}), got {}", p.min, p.max),
+            ));
+        }
     }
-    Ok(p.clone())
+    Ok(params.to_vec())
+}
+
+/// `base` with each of `paths` set to `values` (any numeric spec path, as in sweeps).
+pub fn with_values(base: &CampaignSpec, paths: &[&str], values: &[f64]) -> Result<CampaignSpec, String> {
+    let mut v = serde_json::to_value(base).map_err(|e| e.to_string())?;
+    for (p, x) in paths.iter().zip(values) {
+        let path = crate::sweep::path::SpecPath::parse(p)?;
+        path.set(&mut v, serde_json::json!(x))?;
+    }
+    serde_json::from_value(v).map_err(|e| e.to_string())
+}
+
+/// Check the parameters against the base spec: each a numeric field of it, and the spec valid
+/// at both ends of each range (errors name `parameters[i].path`, `.min` or `.max`). Returns the
+/// base's value of each.
+pub fn check_against(base: &CampaignSpec, params: &[ParamRange]) -> Result<Vec<f64>, FieldError> {
+    let v = serde_json::to_value(base).map_err(|e| FieldError::new("base", e.to_string()))?;
+    let mut start = Vec::new();
+    for (i, p) in params.iter().enumerate() {
+        let path = crate::sweep::path::SpecPath::parse(&p.path)
+            .map_err(|e| FieldError::new(format!("parameters[{i}].path"), e))?;
+        let Some(x) = path.get(&v).and_then(serde_json::Value::as_f64) else {
+            return Err(FieldError::new(
+                format!("parameters[{i}].path"),
+                format!("'{}' is not a numeric field of the spec", p.path),
+            ));
+        };
+        start.push(x);
+        for (field, val) in [("min", p.min), ("max", p.max)] {
+            let spec = with_values(base, &[&p.path], &[val])
+                .map_err(|e| FieldError::new(format!("parameters[{i}].{field}"), e))?;
+            spec.validate().map_err(|e| {
+                FieldError::new(
+                    format!("parameters[{i}].{field}"),
+                    format!("the spec with {} = {val} is not valid: {e}", p.path),
+                )
+            })?;
+        }
+    }
+    Ok(start)
+}
+
+/// The campaign of one trial of a search: `base` with the trial's values of the searched
+/// parameters, run far enough to predict every record at every `wear.scale` up to its range's
+/// top (the base's scale when it is not fitted).
+pub fn trial_spec(
+    base: &CampaignSpec,
+    problem: &super::search::Problem,
+    key: &[i64],
+    set: &MeasurementSet,
+) -> Result<CampaignSpec, String> {
+    let paths: Vec<&str> = problem.searched.iter().map(|p| p.path.as_str()).collect();
+    let spec = with_values(base, &paths, &super::search::Problem::values(key))?;
+    let top = problem.scale.as_ref().map_or(spec.wear.scale, |p| p.max);
+    Ok(campaign_spec(&spec, set, top))
+}
+
+/// The base spec with every fitted value: the calibrated model, ready to run.
+pub fn calibrated_spec_of(base: &CampaignSpec, report: &CalibrationReport) -> Result<CampaignSpec, String> {
+    let paths: Vec<&str> = report.parameters.iter().map(|p| p.path.as_str()).collect();
+    let values: Vec<f64> = report.parameters.iter().map(|p| p.value).collect();
+    with_values(base, &paths, &values)
 }
 
 /// Check the uncertainties (errors name `sigma_mm.METRIC`): each positive and finite, at most
@@ -128,6 +218,9 @@ pub struct CalibrationReport {
     pub sigma_mm: BTreeMap<Metric, f64>,
     /// How the interval was made.
     pub interval_method: &'static str,
+    /// Whether the search converged before its cap on campaigns (a search over campaigns only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub converged: Option<bool>,
 }
 
 /// The report of a calibration whose one campaign (`campaign_spec`, at the base's scale) left
@@ -179,6 +272,7 @@ pub fn report(
             n: fit.n,
             sigma_mm,
             interval_method: INTERVAL_METHOD,
+            converged: None,
         },
         comparison,
     ))

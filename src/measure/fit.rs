@@ -17,7 +17,7 @@
 //! **Interval** (profile likelihood): the c with S(c) − S_min ≤ 3.84·max(1, S_min/(n − 1))
 //! (χ²₁ at 95 %, the residual variance scaled by the fit's own when the model misfits more
 //! than σ says), then widened in log c, in quadrature, by the ±4 % run-to-run spread of the
-//! numerics measured on the curved line (issue 24; docs/campaigns.md). The re-profiling
+//! numerics measured on the curved line (docs/campaigns.md). The re-profiling
 //! distance is the limit crossing's D_lim·s0/c, and its interval follows from c's.
 
 use std::collections::BTreeMap;
@@ -28,7 +28,7 @@ use super::{MeasurementSet, Metric, measured, predicted};
 use crate::campaign::{History, LimitCrossing};
 use crate::profile::Profile;
 
-/// Relative run-to-run spread of the numerics, ±4 % (measured on the curved line; issue 24).
+/// Relative run-to-run spread of the numerics, ±4 % (measured on the curved line, docs/campaigns.md).
 pub const NUMERICS_SPREAD: f64 = 0.04;
 /// χ² of one degree of freedom at 95 %.
 const CHI2_1_95: f64 = 3.841_458_820_694_124;
@@ -97,34 +97,45 @@ pub fn campaign_distance_m(d_max: f64, s0: f64, max: f64) -> f64 {
     d_max * max / s0
 }
 
-/// What each record measured, once for the whole search (a measured profile's hollowing is
-/// measured here, not at every trial scale): (distance, side, [(metric, value, σ)]).
-type Measured = Vec<(f64, super::Side, Vec<(Metric, f64, f64)>)>;
+/// What each record measured, read once for a whole search (a measured profile's hollowing is
+/// measured here, not at every trial scale): per record its distance, side and
+/// (metric, value, σ) triples.
+#[derive(Debug, Clone)]
+pub struct Observations(Vec<Observed>);
 
-fn measured_values(h: &ScaledHistory, set: &MeasurementSet, sigma: &BTreeMap<Metric, f64>) -> Measured {
-    set.records
-        .iter()
-        .map(|r| {
-            let vals = Metric::ALL
-                .into_iter()
-                .filter_map(|m| {
-                    let sg = sigma.get(&m).copied().unwrap_or_else(|| m.default_sigma_mm());
-                    measured(r, m, h.new_wheel).map(|v| (m, v, sg))
+/// One record's distance, side and (metric, value, σ) triples.
+type Observed = (f64, super::Side, Vec<(Metric, f64, f64)>);
+
+impl Observations {
+    /// The values of `set` with their σ (`sigma` overrides [`Metric::default_sigma_mm`]);
+    /// hollowing of measured profiles against `new_wheel`.
+    pub fn new(set: &MeasurementSet, sigma: &BTreeMap<Metric, f64>, new_wheel: Option<&Profile>) -> Self {
+        Observations(
+            set.records
+                .iter()
+                .map(|r| {
+                    let vals = Metric::ALL
+                        .into_iter()
+                        .filter_map(|m| {
+                            let sg = sigma.get(&m).copied().unwrap_or_else(|| m.default_sigma_mm());
+                            measured(r, m, new_wheel).map(|v| (m, v, sg))
+                        })
+                        .collect();
+                    (r.distance_m, r.side, vals)
                 })
-                .collect();
-            (r.distance_m, r.side, vals)
-        })
-        .collect()
+                .collect(),
+        )
+    }
 }
 
 /// The weighted sum of squares, the count and the per-metric residuals of `h` read at scale
 /// `c`; `None` when a record lies beyond the history's end.
-fn ssq(h: &ScaledHistory, meas: &Measured, c: f64) -> Option<(f64, usize, BTreeMap<Metric, Vec<f64>>)> {
+fn ssq(h: &ScaledHistory, meas: &Observations, c: f64) -> Option<(f64, usize, BTreeMap<Metric, Vec<f64>>)> {
     let end = h.history.steps.last().map_or(0.0, |s| s.distance_m);
     let mut s = 0.0;
     let mut n = 0;
     let mut by_metric: BTreeMap<Metric, Vec<f64>> = BTreeMap::new();
-    for (distance_m, side, vals) in meas {
+    for (distance_m, side, vals) in &meas.0 {
         let d = distance_m * c / h.scale;
         if d > end * (1.0 + 1e-12) {
             return None;
@@ -142,30 +153,37 @@ fn ssq(h: &ScaledHistory, meas: &Measured, c: f64) -> Option<(f64, usize, BTreeM
     Some((s, n, by_metric))
 }
 
-/// Fit `wear.scale` in [min, max] to `set` on `h` (see the module docs); `sigma` overrides the
-/// default uncertainties per metric ([`Metric::default_sigma_mm`]).
-pub fn fit_scale(
-    h: &ScaledHistory,
-    set: &MeasurementSet,
-    sigma: &BTreeMap<Metric, f64>,
-    min: f64,
-    max: f64,
-) -> Result<ScaleFit, FitError> {
-    let meas = measured_values(h, set, sigma);
+/// The weighted sum of squares of `h` read at `wear.scale` `c` and the residuals counted;
+/// `None` when c is not admissible (a record beyond the history) or nothing compares.
+pub fn ssq_at(h: &ScaledHistory, meas: &Observations, c: f64) -> Option<(f64, usize)> {
+    ssq(h, meas, c).filter(|(_, n, _)| *n > 0).map(|(s, n, _)| (s, n))
+}
+
+/// RMS of prediction − measurement per metric of `h` at scale `c`, mm.
+pub fn residuals_at(h: &ScaledHistory, meas: &Observations, c: f64) -> BTreeMap<Metric, f64> {
+    ssq(h, meas, c)
+        .map(|(_, _, by_metric)| {
+            by_metric
+                .into_iter()
+                .map(|(m, e)| (m, (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The best `wear.scale` in [min, max] for `h` and its sum of squares: a logarithmic grid of
+/// [`GRID`] points refined by golden-section search on the best cell. `None` when no scale is
+/// admissible.
+pub fn best_scale(h: &ScaledHistory, meas: &Observations, min: f64, max: f64) -> Option<(f64, f64)> {
     let (lmin, lmax) = (min.ln(), max.ln());
     let at = |i: usize| (lmin + (lmax - lmin) * i as f64 / (GRID - 1) as f64).exp();
-    let f = |c: f64| ssq(h, &meas, c).filter(|(_, n, _)| *n > 0).map(|(s, _, _)| s);
+    let f = |c: f64| ssq_at(h, meas, c).map(|(s, _)| s);
     let grid: Vec<(f64, Option<f64>)> = (0..GRID).map(|i| (at(i), f(at(i)))).collect();
-    let Some((ib, _)) = grid
+    let (ib, _) = grid
         .iter()
         .enumerate()
         .filter_map(|(i, (_, s))| s.map(|s| (i, s)))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-    else {
-        return Err(FitError::NothingToCompare(format!(
-            "at no wear.scale in {min}..{max} does the campaign predict a measured metric at the records' distances"
-        )));
-    };
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
     // Golden-section search in log c on the grid cell either side of the best point.
     let (mut a, mut b) = (at(ib.saturating_sub(1)).ln(), at((ib + 1).min(GRID - 1)).ln());
     let g = |l: f64| f(l.exp()).unwrap_or(f64::INFINITY);
@@ -193,11 +211,21 @@ pub fn fit_scale(
         best = grid[ib].0;
         s_min = grid[ib].1.unwrap_or(s_min);
     }
-    let (_, n, by_metric) = ssq(h, &meas, best).expect("the best scale is admissible");
-    let dof = (n.max(2) - 1) as f64;
-    let threshold = s_min + CHI2_1_95 * (s_min / dof).max(1.0);
-    let inside = |c: f64| f(c).is_some_and(|s| s <= threshold);
-    // Each edge: the last grid point inside walking out from the best, refined by bisection.
+    Some((best, s_min))
+}
+
+/// The scales about `best` in [min, max] whose sum of squares on `h` is at most `threshold`:
+/// each edge is the last grid point inside walking out from `best`, refined by bisection.
+pub fn scale_region(
+    h: &ScaledHistory,
+    meas: &Observations,
+    best: f64,
+    threshold: f64,
+    min: f64,
+    max: f64,
+) -> [f64; 2] {
+    let (lmin, lmax) = (min.ln(), max.ln());
+    let inside = |c: f64| ssq_at(h, meas, c).is_some_and(|(s, _)| s <= threshold);
     let edge = |dir: f64| -> f64 {
         let step = (lmax - lmin) / (GRID - 1) as f64;
         let (mut lo, mut hi);
@@ -223,25 +251,58 @@ pub fn fit_scale(
         }
         lo.exp()
     };
-    let (lo, hi) = (edge(-1.0), edge(1.0));
-    let widen = |c: f64, dir: f64| {
-        let d = (c / best).ln().abs();
-        (best.ln() + dir * d.hypot((1.0 + NUMERICS_SPREAD).ln())).exp()
+    [edge(-1.0), edge(1.0)]
+}
+
+/// The profile-likelihood threshold above a minimum `s_min` of `n` residuals with `p` fitted
+/// parameters: χ²₁(95 %) × max(1, s_min/(n − p)).
+pub fn threshold(s_min: f64, n: usize, p: usize) -> f64 {
+    let dof = n.saturating_sub(p).max(1) as f64;
+    s_min + CHI2_1_95 * (s_min / dof).max(1.0)
+}
+
+/// `value`'s interval [lo, hi] widened in log, in quadrature, by the numerics' spread.
+pub fn widen(value: f64, interval: [f64; 2]) -> [f64; 2] {
+    let w = |c: f64, dir: f64| {
+        let d = (c / value).ln().abs();
+        (value.ln() + dir * d.hypot((1.0 + NUMERICS_SPREAD).ln())).exp()
     };
-    let interval = [widen(lo, -1.0), widen(hi, 1.0)];
-    let residuals = by_metric
-        .into_iter()
-        .map(|(m, e)| (m, (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()))
-        .collect();
+    [w(interval[0], -1.0), w(interval[1], 1.0)]
+}
+
+/// The name of a limit as the API spells it (`qr_min_mm`).
+pub fn limit_name(l: &LimitCrossing) -> String {
+    serde_json::to_value(l.name)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
+}
+
+/// Fit `wear.scale` in [min, max] to `set` on `h` (see the module docs); `sigma` overrides the
+/// default uncertainties per metric ([`Metric::default_sigma_mm`]).
+pub fn fit_scale(
+    h: &ScaledHistory,
+    set: &MeasurementSet,
+    sigma: &BTreeMap<Metric, f64>,
+    min: f64,
+    max: f64,
+) -> Result<ScaleFit, FitError> {
+    let meas = Observations::new(set, sigma, h.new_wheel);
+    let Some((best, s_min)) = best_scale(h, &meas, min, max) else {
+        return Err(FitError::NothingToCompare(format!(
+            "at no wear.scale in {min}..{max} does the campaign predict a measured metric at the records' distances"
+        )));
+    };
+    let (_, n) = ssq_at(h, &meas, best).expect("the best scale is admissible");
+    let region = scale_region(h, &meas, best, threshold(s_min, n, 1), min, max);
+    let interval = widen(best, region);
+    let residuals = residuals_at(h, &meas, best);
     let reprofile = h.limit.map(|l| {
         let d0 = l.distance_m * h.scale;
         Reprofile {
             distance_m: d0 / best,
             interval_m: [d0 / interval[1], d0 / interval[0]],
-            limit: serde_json::to_value(l.name)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default(),
+            limit: limit_name(l),
         }
     });
     Ok(ScaleFit {

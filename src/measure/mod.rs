@@ -19,6 +19,7 @@
 pub mod calibration;
 pub mod csv;
 pub mod fit;
+pub mod search;
 
 use std::collections::BTreeMap;
 

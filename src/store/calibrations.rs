@@ -1,7 +1,7 @@
 //! Calibrations in the store: a `calibrations` row (name, the checked request as JSON) and its
 //! campaigns, ordinary campaign rows that name it in `calibration_id` (migrations
 //! `0008_calibrations.sql` for SQLite, `0007_calibrations.sql` for PostgreSQL). A calibration
-//! and its campaign are inserted in one transaction; the campaign is then claimed, leased,
+//! and its campaign are inserted in one transaction; the campaigns are then claimed, leased,
 //! resumed and cancelled like any; the result is computed from its stored history when read.
 //! [`CalibrationBackend`] is implemented by both backends and `tests/store_contract.rs` runs
 //! its suite against both.
@@ -12,17 +12,26 @@ use serde::Serialize;
 
 use super::{DeleteOutcome, Page, Store, StoreError};
 
-/// A calibration to insert with its one campaign.
+/// A campaign of a calibration to insert.
+#[derive(Debug, Clone)]
+pub struct NewTrial {
+    /// The campaign's normalised spec.
+    pub spec: serde_json::Value,
+    /// The campaign's total distance, m.
+    pub total_distance_m: f64,
+}
+
+/// A calibration to insert with its first campaigns.
 #[derive(Debug, Clone)]
 pub struct NewCalibration {
     /// Display name.
     pub name: String,
     /// The checked request, JSON text.
     pub request: String,
-    /// The campaign's normalised spec.
-    pub spec: serde_json::Value,
-    /// The campaign's total distance, m.
-    pub total_distance_m: f64,
+    /// Its first campaigns (one for a `wear.scale` calibration, the initial simplex of a search).
+    pub campaigns: Vec<NewTrial>,
+    /// `Some("searching")` for a search over campaigns, `None` for one campaign.
+    pub search: Option<String>,
 }
 
 /// A calibration as stored.
@@ -39,6 +48,9 @@ pub struct StoredCalibration {
     pub created_at: f64,
     /// Its campaigns, in id order (one for a `wear.scale` calibration; none once deleted alone).
     pub campaign_ids: Vec<i64>,
+    /// The search's state: `None` (one campaign), `searching`, `done`, `cancelled`,
+    /// `failed: REASON`.
+    pub search: Option<String>,
 }
 
 #[derive(Debug, sqlx::FromRow)]
@@ -47,6 +59,7 @@ pub(crate) struct CalibrationRow {
     pub(crate) name: String,
     pub(crate) request: String,
     pub(crate) created_at: f64,
+    pub(crate) search: Option<String>,
 }
 
 impl CalibrationRow {
@@ -57,19 +70,36 @@ impl CalibrationRow {
             request: self.request,
             created_at: self.created_at,
             campaign_ids,
+            search: self.search,
         }
     }
 }
 
 /// What a store does for calibrations (both backends).
 pub trait CalibrationBackend: Send + Sync {
-    /// Store a calibration and its campaign (queued for `runner`) in one transaction; returns
-    /// the calibration id and the campaign id (and wakes workers).
+    /// Store a calibration and its first campaigns (queued for `runner`) in one transaction;
+    /// returns the calibration id and the campaign ids (and wakes workers).
     fn insert_calibration(
         &self,
         runner: &str,
         c: &NewCalibration,
-    ) -> impl Future<Output = Result<(i64, i64), StoreError>> + Send;
+    ) -> impl Future<Output = Result<(i64, Vec<i64>), StoreError>> + Send;
+    /// The searching calibrations with no campaign queued or running: those whose search must
+    /// be advanced.
+    fn calibrations_to_advance(&self) -> impl Future<Output = Result<Vec<i64>, StoreError>> + Send;
+    /// Queue more campaigns of a searching calibration, in one transaction, if it still has
+    /// exactly `expected` campaigns (so two workers advancing it at once queue them once);
+    /// `None` when it had not, or is no longer searching.
+    fn extend_calibration(
+        &self,
+        runner: &str,
+        id: i64,
+        expected: usize,
+        campaigns: &[NewTrial],
+    ) -> impl Future<Output = Result<Option<Vec<i64>>, StoreError>> + Send;
+    /// Set a searching calibration's search state to `to` (`done`, `cancelled`, `failed: …`);
+    /// false when it was not searching.
+    fn end_search(&self, id: i64, to: &str) -> impl Future<Output = Result<bool, StoreError>> + Send;
     /// One calibration with its campaign ids.
     fn get_calibration(
         &self,
@@ -90,8 +120,26 @@ impl Store {
         &self,
         runner: &str,
         c: &NewCalibration,
-    ) -> Result<(i64, i64), StoreError> {
+    ) -> Result<(i64, Vec<i64>), StoreError> {
         dispatch!(self, s => s.insert_calibration(runner, c).await)
+    }
+    /// See [`CalibrationBackend::calibrations_to_advance`].
+    pub async fn calibrations_to_advance(&self) -> Result<Vec<i64>, StoreError> {
+        dispatch!(self, s => s.calibrations_to_advance().await)
+    }
+    /// See [`CalibrationBackend::extend_calibration`].
+    pub async fn extend_calibration(
+        &self,
+        runner: &str,
+        id: i64,
+        expected: usize,
+        campaigns: &[NewTrial],
+    ) -> Result<Option<Vec<i64>>, StoreError> {
+        dispatch!(self, s => s.extend_calibration(runner, id, expected, campaigns).await)
+    }
+    /// See [`CalibrationBackend::end_search`].
+    pub async fn end_search(&self, id: i64, to: &str) -> Result<bool, StoreError> {
+        dispatch!(self, s => s.end_search(id, to).await)
     }
     /// See [`CalibrationBackend::get_calibration`].
     pub async fn get_calibration(&self, id: i64) -> Result<Option<StoredCalibration>, StoreError> {

@@ -24,6 +24,7 @@
 //! cleared, the attempt not counted as lost); past `stop_grace` it is given back at its last
 //! committed step.
 
+pub mod calibration;
 pub mod demo;
 pub mod physics;
 pub mod runner;
@@ -407,6 +408,7 @@ async fn recovery_loop(shared: Arc<Shared>, mut stop: watch::Receiver<bool>) {
             }
             Err(e) => tracing::error!("lease recovery: {e}"),
         }
+        calibration::advance_all(&shared).await;
         tokio::select! {
             _ = tokio::time::sleep(every) => {}
             _ = stopped(&mut stop) => return,
@@ -449,6 +451,7 @@ async fn slot_loop(
                 };
                 run_one(&shared, &pool, c, lease, stop.clone()).await;
                 shared.changed(id);
+                calibration::advance_all(&shared).await;
             }
             Ok(None) => {
                 tokio::select! {

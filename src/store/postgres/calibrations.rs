@@ -4,43 +4,89 @@
 //! delete (claims skip locked rows).
 
 use super::{PgStore, QUEUE_CHANNEL, sql};
-use crate::store::calibrations::{CalibrationBackend, CalibrationRow, NewCalibration, StoredCalibration};
+use crate::store::calibrations::{
+    CalibrationBackend, CalibrationRow, NewCalibration, NewTrial, StoredCalibration,
+};
 use crate::store::{DeleteOutcome, Page, StoreError};
 
 impl CalibrationBackend for PgStore {
-    async fn insert_calibration(&self, runner: &str, c: &NewCalibration) -> Result<(i64, i64), StoreError> {
+    async fn insert_calibration(
+        &self,
+        runner: &str,
+        c: &NewCalibration,
+    ) -> Result<(i64, Vec<i64>), StoreError> {
         let mut tx = self.pool.begin().await?;
         let id: i64 = sqlx::query_scalar(sql(
-            "INSERT INTO calibrations (name, request, created_at) VALUES ($1, $2, {NOW}) RETURNING id".into(),
+            "INSERT INTO calibrations (name, request, created_at, search) VALUES ($1, $2, {NOW}, $3) RETURNING id"
+                .into(),
         ))
         .bind(&c.name)
         .bind(&c.request)
+        .bind(&c.search)
         .fetch_one(&mut *tx)
         .await?;
-        let cid: i64 = sqlx::query_scalar(sql(
-            "INSERT INTO campaigns (runner, spec, total_distance_m, created_at, calibration_id) \
-             VALUES ($1, $2, $3, {NOW}, $4) RETURNING id"
-                .into(),
-        ))
-        .bind(runner)
-        .bind(c.spec.to_string())
-        .bind(c.total_distance_m)
-        .bind(id)
-        .fetch_one(&mut *tx)
-        .await?;
-        sqlx::query("SELECT pg_notify($1, $2)")
-            .bind(QUEUE_CHANNEL)
-            .bind(runner)
-            .execute(&mut *tx)
-            .await?;
+        let ids = insert_trials(&mut tx, runner, id, &c.campaigns).await?;
         tx.commit().await?;
-        Ok((id, cid))
+        Ok((id, ids))
+    }
+
+    async fn calibrations_to_advance(&self) -> Result<Vec<i64>, StoreError> {
+        let mut c = self.conn().await?;
+        let ids = sqlx::query_scalar(
+            "SELECT id FROM calibrations c WHERE search = 'searching' AND NOT EXISTS \
+             (SELECT 1 FROM campaigns WHERE calibration_id = c.id AND status IN ('queued', 'running')) \
+             ORDER BY id",
+        )
+        .fetch_all(&mut *c)
+        .await?;
+        c.done().await?;
+        Ok(ids)
+    }
+
+    async fn extend_calibration(
+        &self,
+        runner: &str,
+        id: i64,
+        expected: usize,
+        campaigns: &[NewTrial],
+    ) -> Result<Option<Vec<i64>>, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        // The row lock serialises two workers advancing the same search.
+        let search: Option<Option<String>> =
+            sqlx::query_scalar("SELECT search FROM calibrations WHERE id = $1 FOR UPDATE")
+                .bind(id)
+                .fetch_optional(&mut *tx)
+                .await?;
+        if search.flatten().as_deref() != Some("searching") {
+            return Ok(None);
+        }
+        let n: i64 = sqlx::query_scalar("SELECT count(*) FROM campaigns WHERE calibration_id = $1")
+            .bind(id)
+            .fetch_one(&mut *tx)
+            .await?;
+        if n != expected as i64 {
+            return Ok(None);
+        }
+        let ids = insert_trials(&mut tx, runner, id, campaigns).await?;
+        tx.commit().await?;
+        Ok(Some(ids))
+    }
+
+    async fn end_search(&self, id: i64, to: &str) -> Result<bool, StoreError> {
+        let mut c = self.conn().await?;
+        let r = sqlx::query("UPDATE calibrations SET search = $1 WHERE id = $2 AND search = 'searching'")
+            .bind(to)
+            .bind(id)
+            .execute(&mut *c)
+            .await?;
+        c.done().await?;
+        Ok(r.rows_affected() == 1)
     }
 
     async fn get_calibration(&self, id: i64) -> Result<Option<StoredCalibration>, StoreError> {
         let mut c = self.conn().await?;
         let r: Option<CalibrationRow> =
-            sqlx::query_as("SELECT id, name, request, created_at FROM calibrations WHERE id = $1")
+            sqlx::query_as("SELECT id, name, request, created_at, search FROM calibrations WHERE id = $1")
                 .bind(id)
                 .fetch_optional(&mut *c)
                 .await?;
@@ -62,7 +108,7 @@ impl CalibrationBackend for PgStore {
     async fn list_calibrations(&self, page: Page) -> Result<(Vec<StoredCalibration>, i64), StoreError> {
         let mut c = self.conn().await?;
         let rows: Vec<CalibrationRow> = sqlx::query_as(
-            "SELECT id, name, request, created_at FROM calibrations \
+            "SELECT id, name, request, created_at, search FROM calibrations \
              WHERE ($3::bigint IS NULL OR id < $3) ORDER BY id DESC LIMIT $1 OFFSET $2",
         )
         .bind(page.limit)
@@ -112,4 +158,34 @@ impl CalibrationBackend for PgStore {
         tx.commit().await?;
         Ok(DeleteOutcome::Deleted)
     }
+}
+
+/// Insert a calibration's campaigns, queued for `runner`, in `tx`, with one `NOTIFY`.
+async fn insert_trials(
+    tx: &mut sqlx::Transaction<'_, sqlx::Postgres>,
+    runner: &str,
+    id: i64,
+    campaigns: &[NewTrial],
+) -> Result<Vec<i64>, StoreError> {
+    let mut ids = Vec::with_capacity(campaigns.len());
+    for t in campaigns {
+        let cid: i64 = sqlx::query_scalar(sql(
+            "INSERT INTO campaigns (runner, spec, total_distance_m, created_at, calibration_id) \
+             VALUES ($1, $2, $3, {NOW}, $4) RETURNING id"
+                .into(),
+        ))
+        .bind(runner)
+        .bind(t.spec.to_string())
+        .bind(t.total_distance_m)
+        .bind(id)
+        .fetch_one(&mut **tx)
+        .await?;
+        ids.push(cid);
+    }
+    sqlx::query("SELECT pg_notify($1, $2)")
+        .bind(QUEUE_CHANNEL)
+        .bind(runner)
+        .execute(&mut **tx)
+        .await?;
+    Ok(ids)
 }

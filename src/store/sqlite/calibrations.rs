@@ -2,39 +2,83 @@
 //! so a calibration's insertion and deletion are atomic against claims.
 
 use super::SqliteStore;
-use crate::store::calibrations::{CalibrationBackend, CalibrationRow, NewCalibration, StoredCalibration};
+use crate::store::calibrations::{
+    CalibrationBackend, CalibrationRow, NewCalibration, NewTrial, StoredCalibration,
+};
 use crate::store::{DeleteOutcome, Page, StoreError, now_s};
 
 impl CalibrationBackend for SqliteStore {
-    async fn insert_calibration(&self, runner: &str, c: &NewCalibration) -> Result<(i64, i64), StoreError> {
+    async fn insert_calibration(
+        &self,
+        runner: &str,
+        c: &NewCalibration,
+    ) -> Result<(i64, Vec<i64>), StoreError> {
         let now = now_s();
         let mut tx = self.writer.begin().await?;
         let id: i64 = sqlx::query_scalar(
-            "INSERT INTO calibrations (name, request, created_at) VALUES (?, ?, ?) RETURNING id",
+            "INSERT INTO calibrations (name, request, created_at, search) VALUES (?, ?, ?, ?) RETURNING id",
         )
         .bind(&c.name)
         .bind(&c.request)
         .bind(now)
+        .bind(&c.search)
         .fetch_one(&mut *tx)
         .await?;
-        let cid: i64 = sqlx::query_scalar(
-            "INSERT INTO campaigns (runner, spec, total_distance_m, created_at, calibration_id) \
-             VALUES (?, ?, ?, ?, ?) RETURNING id",
-        )
-        .bind(runner)
-        .bind(c.spec.to_string())
-        .bind(c.total_distance_m)
-        .bind(now)
-        .bind(id)
-        .fetch_one(&mut *tx)
-        .await?;
+        let ids = insert_trials(&mut tx, runner, id, &c.campaigns, now).await?;
         tx.commit().await?;
-        Ok((id, cid))
+        Ok((id, ids))
+    }
+
+    async fn calibrations_to_advance(&self) -> Result<Vec<i64>, StoreError> {
+        Ok(sqlx::query_scalar(
+            "SELECT id FROM calibrations c WHERE search = 'searching' AND NOT EXISTS \
+             (SELECT 1 FROM campaigns WHERE calibration_id = c.id AND status IN ('queued', 'running')) \
+             ORDER BY id",
+        )
+        .fetch_all(&self.reader)
+        .await?)
+    }
+
+    async fn extend_calibration(
+        &self,
+        runner: &str,
+        id: i64,
+        expected: usize,
+        campaigns: &[NewTrial],
+    ) -> Result<Option<Vec<i64>>, StoreError> {
+        let mut tx = self.writer.begin().await?;
+        let search: Option<Option<String>> =
+            sqlx::query_scalar("SELECT search FROM calibrations WHERE id = ?")
+                .bind(id)
+                .fetch_optional(&mut *tx)
+                .await?;
+        if search.flatten().as_deref() != Some("searching") {
+            return Ok(None);
+        }
+        let n: i64 = sqlx::query_scalar("SELECT count(*) FROM campaigns WHERE calibration_id = ?")
+            .bind(id)
+            .fetch_one(&mut *tx)
+            .await?;
+        if n != expected as i64 {
+            return Ok(None);
+        }
+        let ids = insert_trials(&mut tx, runner, id, campaigns, now_s()).await?;
+        tx.commit().await?;
+        Ok(Some(ids))
+    }
+
+    async fn end_search(&self, id: i64, to: &str) -> Result<bool, StoreError> {
+        let r = sqlx::query("UPDATE calibrations SET search = ? WHERE id = ? AND search = 'searching'")
+            .bind(to)
+            .bind(id)
+            .execute(&self.writer)
+            .await?;
+        Ok(r.rows_affected() == 1)
     }
 
     async fn get_calibration(&self, id: i64) -> Result<Option<StoredCalibration>, StoreError> {
         let r: Option<CalibrationRow> =
-            sqlx::query_as("SELECT id, name, request, created_at FROM calibrations WHERE id = ?")
+            sqlx::query_as("SELECT id, name, request, created_at, search FROM calibrations WHERE id = ?")
                 .bind(id)
                 .fetch_optional(&self.reader)
                 .await?;
@@ -49,7 +93,7 @@ impl CalibrationBackend for SqliteStore {
 
     async fn list_calibrations(&self, page: Page) -> Result<(Vec<StoredCalibration>, i64), StoreError> {
         let rows: Vec<CalibrationRow> = sqlx::query_as(
-            "SELECT id, name, request, created_at FROM calibrations \
+            "SELECT id, name, request, created_at, search FROM calibrations \
              WHERE (?3 IS NULL OR id < ?3) ORDER BY id DESC LIMIT ?1 OFFSET ?2",
         )
         .bind(page.limit)
@@ -98,4 +142,30 @@ impl CalibrationBackend for SqliteStore {
         tx.commit().await?;
         Ok(DeleteOutcome::Deleted)
     }
+}
+
+/// Insert a calibration's campaigns, queued for `runner`, in `tx`.
+async fn insert_trials(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    runner: &str,
+    id: i64,
+    campaigns: &[NewTrial],
+    now: f64,
+) -> Result<Vec<i64>, StoreError> {
+    let mut ids = Vec::with_capacity(campaigns.len());
+    for t in campaigns {
+        let cid: i64 = sqlx::query_scalar(
+            "INSERT INTO campaigns (runner, spec, total_distance_m, created_at, calibration_id) \
+             VALUES (?, ?, ?, ?, ?) RETURNING id",
+        )
+        .bind(runner)
+        .bind(t.spec.to_string())
+        .bind(t.total_distance_m)
+        .bind(now)
+        .bind(id)
+        .fetch_one(&mut **tx)
+        .await?;
+        ids.push(cid);
+    }
+    Ok(ids)
 }
