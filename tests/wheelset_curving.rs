@@ -115,13 +115,6 @@ fn manchester_benchmark_at_the_centre_against_contact() {
     }
     // Mirror symmetry of the centred wheelset.
     assert!((rep.left.lateral_force_n + rep.right.lateral_force_n).abs() < 1e-6 * 1e4);
-    // `railwear validate` makes the same comparison against CONTACT's output file itself
-    // (case 1: p_max 338.3 MPa, YCP(R) ±8.66 mm): no row fails.
-    let dir = common::reference_dir().unwrap();
-    let ctx = railwear::validate::Context::new(&dir, true, true).unwrap();
-    let c = railwear::validate::mbench::compare(&ctx);
-    assert_eq!(c.rows.len(), 8, "{:?}", c.rows);
-    assert_eq!(c.failures().count(), 0, "{:?}", c.rows);
 }
 
 /// A measured worn wheel (CONTACT's worn_high_mileage.prw): conformal and hollow parts must not

@@ -45,9 +45,13 @@ pub fn run_validate(args: ValidateArgs) -> Result<(), CliError> {
         code: 1,
     })?;
     let rows = report.rows();
-    let (p, f, n) = validate::counts(&rows);
+    let k = validate::counts(&rows);
+    let f = k.fail;
     println!(
-        "{p} pass, {f} fail, {n} not run of {} rows; report in {}",
+        "{} pass, {f} fail, {} deviate, {} not run of {} rows; report in {}",
+        k.pass,
+        k.deviates,
+        k.not_run,
         rows.len(),
         args.out.join("VALIDATION.md").display()
     );

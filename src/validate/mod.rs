@@ -30,6 +30,9 @@ pub enum Status {
     Pass,
     /// Outside the tolerance.
     Fail,
+    /// Outside the stated tolerance, within a bound that the comparison names with its reason
+    /// ([`Row::note`]): a known limit of the model, not a regression (one beyond the bound fails).
+    Deviates,
     /// Not run: left out by `--quick`, or its reference data is absent ([`Row::note`] says).
     NotRun,
 }
@@ -43,6 +46,7 @@ impl Status {
         match self {
             Status::Pass => "pass",
             Status::Fail => "**FAIL**",
+            Status::Deviates => "deviates",
             Status::NotRun => "not run",
         }
     }
@@ -231,10 +235,28 @@ pub fn run(ctx: &Context) -> Report {
     }
 }
 
-/// Count of rows by status: (pass, fail, not run).
-pub fn counts(rows: &[&Row]) -> (usize, usize, usize) {
+/// Count of rows by status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Counts {
+    /// Within the tolerance.
+    pub pass: usize,
+    /// Outside it.
+    pub fail: usize,
+    /// Outside it, within a named bound ([`Status::Deviates`]).
+    pub deviates: usize,
+    /// Not run.
+    pub not_run: usize,
+}
+
+/// Count of rows by status.
+pub fn counts(rows: &[&Row]) -> Counts {
     let n = |s| rows.iter().filter(|r| r.status == s).count();
-    (n(Status::Pass), n(Status::Fail), n(Status::NotRun))
+    Counts {
+        pass: n(Status::Pass),
+        fail: n(Status::Fail),
+        deviates: n(Status::Deviates),
+        not_run: n(Status::NotRun),
+    }
 }
 
 fn cell(s: &str) -> String {
@@ -259,7 +281,7 @@ impl Report {
     /// `VALIDATION.md`: summary, then one section per comparison (table and figure).
     pub fn to_markdown(&self, out: &str) -> String {
         let rows = self.rows();
-        let (p, f, n) = counts(&rows);
+        let k = counts(&rows);
         let mut s = String::new();
         let _ = writeln!(s, "# Validation\n");
         let _ = writeln!(
@@ -269,15 +291,34 @@ impl Report {
              from this file's `validation.json`.\n",
             self.command(out)
         );
-        let _ = writeln!(s, "**{p} pass, {f} fail, {n} not run** of {} rows.\n", rows.len());
         let _ = writeln!(
             s,
-            "| comparison | rows | pass | fail | not run |\n|---|---|---|---|---|"
+            "**{} pass, {} fail, {} deviate, {} not run** of {} rows. A row that deviates is \
+             outside its tolerance and within the bound its note names, with the reason.\n",
+            k.pass,
+            k.fail,
+            k.deviates,
+            k.not_run,
+            rows.len()
+        );
+        let _ = writeln!(
+            s,
+            "| comparison | rows | pass | fail | deviate | not run |\n|---|---|---|---|---|---|"
         );
         for c in &self.comparisons {
             let r: Vec<&Row> = c.rows.iter().collect();
-            let (p, f, n) = counts(&r);
-            let _ = writeln!(s, "| [{}](#{}) | {} | {p} | {f} | {n} |", c.title, c.id, r.len());
+            let k = counts(&r);
+            let _ = writeln!(
+                s,
+                "| [{}](#{}) | {} | {} | {} | {} | {} |",
+                c.title,
+                c.id,
+                r.len(),
+                k.pass,
+                k.fail,
+                k.deviates,
+                k.not_run
+            );
         }
         s.push('\n');
         for c in &self.comparisons {
