@@ -375,38 +375,25 @@ fn search(
                     })?;
                     specs.push((k.clone(), spec));
                 }
-                for chunk in specs.chunks(jobs.max(1)) {
-                    let results: Vec<Result<History, CliError>> = std::thread::scope(|scope| {
-                        let handles: Vec<_> = chunk
-                            .iter()
-                            .map(|(k, spec)| {
-                                let dir = trial_dir(&args.out, &problem, k);
-                                let cancel = &cancel;
-                                scope.spawn(move || campaign_in(&dir, spec, Some(cancel)))
-                            })
-                            .collect();
-                        handles
-                            .into_iter()
-                            .map(|h| {
-                                h.join().unwrap_or_else(|_| {
-                                    Err(CliError {
-                                        message: "a trial's campaign panicked".into(),
-                                        code: 1,
-                                    })
-                                })
-                            })
-                            .collect()
-                    });
-                    for ((k, _), r) in chunk.iter().zip(results) {
-                        let h = r?;
-                        done.insert(k.clone(), fit_of(&h));
-                        histories.insert(k.clone(), h);
-                    }
+                // The simplex's trials at once, each on its own share of the cores; a later step's
+                // single trial on the whole machine.
+                let results = super::slots::on_slots(specs.len(), jobs, |i| {
+                    let (k, spec) = &specs[i];
+                    let r = campaign_in(&trial_dir(&args.out, &problem, k), spec, Some(&cancel));
                     if let Some(b) = &bar {
-                        b.set_position(done.len() as u64);
-                        let s = done.values().map(|t| t.ssq).fold(f64::INFINITY, f64::min);
-                        b.set_message(format!("· best weighted sum of squares {s:.2}"));
+                        b.inc(1);
                     }
+                    r
+                })?;
+                for ((k, _), r) in specs.iter().zip(results) {
+                    let h = r?;
+                    done.insert(k.clone(), fit_of(&h));
+                    histories.insert(k.clone(), h);
+                }
+                if let Some(b) = &bar {
+                    b.set_position(done.len() as u64);
+                    let s = done.values().map(|t| t.ssq).fold(f64::INFINITY, f64::min);
+                    b.set_message(format!("· best weighted sum of squares {s:.2}"));
                 }
             }
         }

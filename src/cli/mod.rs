@@ -10,6 +10,7 @@ pub mod curving;
 pub mod dynamics;
 pub mod geometry;
 pub mod run;
+pub mod slots;
 pub mod sweep;
 pub mod validate;
 

@@ -1,8 +1,8 @@
 //! `railwear sweep SPEC.json --vary PATH=V1,V2,… [--vary …] [--mode grid|zip] --out DIR
 //! [--jobs N]`: a parameter study on this machine. The members (grid: every combination, the
 //! last `--vary` fastest; zip: position by position) are checked like `railwear run` checks a
-//! spec (fields and preflight) before any runs, then run on a rayon pool of N threads (default:
-//! the CPUs) with one progress bar for the whole sweep (on a terminal). Each member writes what
+//! spec (fields and preflight) before any runs, then run N at a time (default: the CPUs), each on
+//! its own rayon pool of ⌈CPUs / N⌉ threads (`super::slots`), with one progress bar for the whole sweep (on a terminal). Each member writes what
 //! `railwear run --out` writes into `DIR/member-NNN/` (so `railwear run --resume
 //! DIR/member-NNN` continues one), and the sweep writes `DIR/summary.csv` (one row per member)
 //! and `DIR/sweep.json` (the varied paths and values, the mode, the members' folders). DIR must
@@ -50,7 +50,7 @@ pub struct SweepArgs {
     /// Without it a non-empty directory is refused.
     #[arg(long)]
     pub force: bool,
-    /// Members run at once (threads of the rayon pool; default: the CPUs).
+    /// Members run at once, each on ⌈CPUs / N⌉ threads of its own (default: the CPUs).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub jobs: Option<u16>,
 }
@@ -283,37 +283,23 @@ pub fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
             b.set_message(format!("{} of {n} members done · {:.1} km run", *e, sum * 1e-3));
         }
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .thread_name(|i| format!("sweep-{i}"))
-        .build()
-        .map_err(|e| CliError {
-            message: format!("cannot start {jobs} threads: {e}"),
-            code: 1,
-        })?;
     let t0 = Instant::now();
-    let results: Vec<Result<MemberEnd, CliError>> = pool.install(|| {
-        use rayon::prelude::*;
-        (0..n)
-            .into_par_iter()
-            .map(|k| {
-                let dir = out.join(&dirs[k]);
-                let r = run_member(&dir, &plan.members[k].spec, &specs[k].0, &cancel, &|d| {
-                    report(k, d, false)
-                });
-                report(
-                    k,
-                    r.as_ref()
-                        .ok()
-                        .and_then(|e| e.last.as_ref())
-                        .and_then(|m| m["distance_m"].as_f64())
-                        .unwrap_or(0.0),
-                    true,
-                );
-                r
-            })
-            .collect()
-    });
+    let results: Vec<Result<MemberEnd, CliError>> = super::slots::on_slots(n, jobs, |k| {
+        let dir = out.join(&dirs[k]);
+        let r = run_member(&dir, &plan.members[k].spec, &specs[k].0, &cancel, &|d| {
+            report(k, d, false)
+        });
+        report(
+            k,
+            r.as_ref()
+                .ok()
+                .and_then(|e| e.last.as_ref())
+                .and_then(|m| m["distance_m"].as_f64())
+                .unwrap_or(0.0),
+            true,
+        );
+        r
+    })?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

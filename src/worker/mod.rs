@@ -46,8 +46,8 @@ use crate::store::{Claimed, Lease, MAX_STEPS_END, Status, StepRecord, Store};
 /// Worker settings.
 #[derive(Debug, Clone)]
 pub struct WorkerConfig {
-    /// Number of campaigns run at once (worker slots), ≥ 1. The rayon pool has
-    /// max(workers, CPUs) threads.
+    /// Number of campaigns run at once (worker slots), ≥ 1. Each slot has its own rayon pool
+    /// of ⌈CPUs / workers⌉ threads.
     pub workers: usize,
     /// Lease length; heartbeats every third of it. A campaign whose worker stops
     /// heartbeating is returned to the queue once the lease has expired.
@@ -364,26 +364,25 @@ impl Worker {
     /// runtime. They stop claiming when `stop` becomes true.
     pub fn start(shared: Arc<Shared>, stop: watch::Receiver<bool>) -> std::io::Result<Worker> {
         let n = shared.config.workers.max(1);
-        // At least one thread per CPU, so a runner that uses rayon inside a step (e.g. one
-        // contact table per wheel) finds idle threads of this pool; the number of campaigns run
-        // at once is the number of slots, `workers`.
+        // Each slot runs its campaign on a pool of its own, ⌈CPUs / slots⌉ threads: a slot that
+        // waits in `join` or `in_place_scope` can steal only its own campaign's tasks, so a short
+        // campaign's time does not depend on what the other slots run. The outputs do not
+        // depend on the pool's size (`the_outputs_do_not_depend_on_the_threads` in
+        // src/campaign/run.rs; tests/service_fair_slots.rs on the service).
         let cpus = std::thread::available_parallelism().map_or(1, |c| c.get());
-        let pool = Arc::new(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n.max(cpus))
-                .thread_name(|i| format!("railwear-campaign-{i}"))
-                .build()
-                .map_err(std::io::Error::other)?,
-        );
+        let per_slot = cpus.div_ceil(n);
+        tracing::info!("{n} worker slots, each with a rayon pool of {per_slot} thread(s) ({cpus} CPUs)");
         let mut tasks = Vec::new();
         tasks.push(tokio::spawn(recovery_loop(shared.clone(), stop.clone())));
         for slot in 0..n {
-            tasks.push(tokio::spawn(slot_loop(
-                shared.clone(),
-                pool.clone(),
-                stop.clone(),
-                slot,
-            )));
+            let pool = Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(per_slot)
+                    .thread_name(move |i| format!("railwear-slot{slot}-{i}"))
+                    .build()
+                    .map_err(std::io::Error::other)?,
+            );
+            tasks.push(tokio::spawn(slot_loop(shared.clone(), pool, stop.clone(), slot)));
         }
         Ok(Worker { tasks })
     }
