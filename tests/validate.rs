@@ -90,6 +90,8 @@ fn quick_lists_the_long_rows_and_absent_reference_skips() {
     for id in [
         "regional_wear/kth_max_depth",
         "step_convergence/depth_0.1",
+        "grid_convergence/grid_81x25",
+        "curved_wear/kth_reprofile",
         "en15302/tan_gamma_e_3mm",
     ] {
         let r = rows

@@ -227,7 +227,9 @@ pub fn run(ctx: &Context) -> Report {
         statics::two_point(),
         statics::steady_curving(),
         wear::regional_laws(ctx),
+        wear::curved_laws(ctx),
         wear::step_convergence(ctx),
+        wear::grid_convergence(ctx),
     ];
     Report {
         quick: ctx.quick,

@@ -1,6 +1,7 @@
 //! The long comparisons (left out by `--quick`): the shipped wear laws on the regional line
-//! beside the service figure for tread wear, and the curved line's convergence in the step
-//! depth. Both run the wear campaign ([`crate::campaign::run`]) on the shipped examples.
+//! beside the service figure for tread wear and on the curved line beside the one for severe
+//! flange wear, and the curved line's convergence in the step depth and the FASTSIM grid. All
+//! run the wear campaign ([`crate::campaign::run`]) on the shipped examples.
 
 use std::sync::atomic::AtomicBool;
 
@@ -138,8 +139,151 @@ pub fn regional_laws(ctx: &Context) -> Comparison {
     c
 }
 
+/// Service experience of flange wear where it is severe: about 15 000 km between re-profilings,
+/// as README.md quotes it (service figures supplied with the requirements; no primary source).
+pub const SERVICE_SEVERE_FLANGE_KM: f64 = 15_000.0;
+
+/// KTH, USFD and BRR on the curved line: the distance to its first limit against the service
+/// figure for severe flange wear, within a factor 2.
+pub fn curved_laws(ctx: &Context) -> Comparison {
+    let mut c = Comparison::new(
+        "curved_wear",
+        "Flange wear on the curved line: the three wear laws",
+        "`examples/curved-line-100000km.json` (dry; 60 % tangent, curves of 600 to 3000 m) run \
+         to its first limit or 100 000 km with each shipped wear law (`wear.law`: kth, usfd, \
+         brr); the distance at which it ends beside the service figure where flange wear is \
+         severe.",
+    );
+    let src = "service experience where flange wear is severe, about 15 000 km between \
+               re-profilings, as quoted in README.md (How sure a figure is)";
+    let laws = [
+        (LawName::Kth, "kth"),
+        (LawName::Usfd, "usfd"),
+        (LawName::Brr, "brr"),
+    ];
+    if ctx.quick {
+        for (_, name) in laws {
+            c.not_run(
+                &format!("{name}_reprofile"),
+                format!("{name}: distance to the first limit, km"),
+                src,
+                "long; not run with --quick",
+            );
+        }
+        return c;
+    }
+    let mut series = Vec::new();
+    for (law, name) in laws {
+        let mut s = spec(CURVED);
+        s.wear.law = law;
+        match campaign(&s) {
+            Err(e) => c.row(
+                &format!("{name}_reprofile"),
+                format!("{name}: campaign"),
+                e,
+                "—",
+                src,
+                "—",
+                "—",
+                false,
+            ),
+            Ok(r) => {
+                let d = r.distance_km;
+                c.row(
+                    &format!("{name}_reprofile"),
+                    format!(
+                        "{name}: distance to the end, km{}",
+                        if r.limit {
+                            " (limit)"
+                        } else {
+                            " (no limit reached)"
+                        }
+                    ),
+                    f(d, 0),
+                    f(SERVICE_SEVERE_FLANGE_KM, 0),
+                    src,
+                    "within a factor 2",
+                    "railwear's choice: the service figure is a round value of a range",
+                    r.limit && (0.5..=2.0).contains(&(d / SERVICE_SEVERE_FLANGE_KM)),
+                );
+                series.push(Series {
+                    label: format!("railwear, {name}: Sd left"),
+                    style: Style::Line,
+                    points: r.steps.iter().map(|s| (s.0, s.3)).collect(),
+                });
+            }
+        }
+    }
+    c.figures.push(Figure {
+        name: "curved_wear".into(),
+        title: "Curved line: flange thickness by wear law".into(),
+        x_label: "distance, km".into(),
+        y_label: "Sd, mm".into(),
+        series,
+    });
+    c
+}
+
+/// A self-convergence study: `variants` (row id, label, spec) run to their end, the first the
+/// reference; each other's end distance within `tol` of the reference's. A figure of the left
+/// wheel's Sd against distance, named after the comparison.
+pub fn self_convergence(
+    c: &mut Comparison,
+    variants: &[(String, String, CampaignSpec)],
+    tol: f64,
+    tol_source: &str,
+) {
+    let src = format!("railwear at {} (self-convergence)", variants[0].1);
+    let runs: Vec<(&String, &String, Result<Run, String>)> =
+        variants.iter().map(|(id, l, s)| (id, l, campaign(s))).collect();
+    let fine = match &runs[0].2 {
+        Ok(r) => r.distance_km,
+        Err(e) => {
+            c.row("error", runs[0].1.clone(), e.clone(), "—", src, "—", "—", false);
+            return;
+        }
+    };
+    let mut series = Vec::new();
+    for (k, (id, label, r)) in runs.iter().enumerate() {
+        match r {
+            Err(e) => c.row(id, (*label).clone(), e.clone(), "—", src.clone(), "—", "—", false),
+            Ok(r) => {
+                if k > 0 {
+                    c.row(
+                        id,
+                        format!(
+                            "distance to the end at {label}, km{}",
+                            if r.limit { " (limit)" } else { "" }
+                        ),
+                        f(r.distance_km, 0),
+                        format!("{} ({})", f(fine, 0), variants[0].1),
+                        src.clone(),
+                        format!("{} %", f(tol * 100.0, 0)),
+                        tol_source,
+                        (r.distance_km / fine - 1.0).abs() <= tol,
+                    );
+                }
+                series.push(Series {
+                    label: format!("{label}: Sd left"),
+                    style: Style::Line,
+                    points: r.steps.iter().map(|s| (s.0, s.3)).collect(),
+                });
+            }
+        }
+    }
+    c.figures.push(Figure {
+        name: c.id.clone(),
+        title: c.title.clone(),
+        x_label: "distance, km".into(),
+        y_label: "Sd, mm".into(),
+        series,
+    });
+}
+
+const REPRO: &str = "README: the curved line is reproducible to ±4 %";
+
 /// The curved line's distance to its re-profiling limit at step depths 0.05, 0.1 (shipped) and
-/// 0.2 mm: the shipped depth within 5 % of the finest.
+/// 0.2 mm: each within 5 % of the finest.
 pub fn step_convergence(ctx: &Context) -> Comparison {
     let mut c = Comparison::new(
         "step_convergence",
@@ -149,74 +293,104 @@ pub fn step_convergence(ctx: &Context) -> Comparison {
          ends. The finest step is the reference; the tolerance is the line's reproducibility \
          (README: ±4 % between codes that differ only in rounding), rounded up to 5 %.",
     );
-    let src = "railwear at 0.05 mm per step (self-convergence)";
+    let label = |d: f64| format!("{d} mm per step");
     if ctx.quick {
-        for d in ["0.1", "0.2"] {
+        for d in [0.1, 0.2] {
             c.not_run(
                 &format!("depth_{d}"),
-                format!("distance to the limit at {d} mm per step"),
-                src,
+                format!("distance to the limit at {}", label(d)),
+                format!("railwear at {} (self-convergence)", label(0.05)),
                 "long; not run with --quick",
             );
         }
         return c;
     }
-    let mut runs = Vec::new();
-    for d in [0.05, 0.1, 0.2] {
-        let mut s = spec(CURVED);
-        s.wear.max_depth_per_step_mm = d;
-        runs.push((d, campaign(&s)));
-    }
-    let fine = match &runs[0].1 {
-        Ok(r) => r.distance_km,
-        Err(e) => {
-            c.row("error", "0.05 mm per step", e.clone(), "—", src, "—", "—", false);
-            return c;
-        }
-    };
-    let mut series = Vec::new();
-    for (d, r) in &runs {
-        match r {
-            Err(e) => c.row(
-                &format!("depth_{d}"),
-                format!("{d} mm per step"),
-                e.clone(),
-                "—",
-                src,
-                "—",
-                "—",
-                false,
-            ),
-            Ok(r) => {
-                if *d != 0.05 {
-                    c.row(
-                        &format!("depth_{d}"),
-                        format!(
-                            "distance to the end at {d} mm per step, km{}",
-                            if r.limit { " (limit)" } else { "" }
-                        ),
-                        f(r.distance_km, 0),
-                        format!("{} (0.05 mm per step)", f(fine, 0)),
-                        src,
-                        "5 %",
-                        "README: the curved line is reproducible to ±4 %",
-                        (r.distance_km / fine - 1.0).abs() <= 0.05,
-                    );
-                }
-                series.push(Series {
-                    label: format!("{d} mm per step: Sd left"),
-                    style: Style::Line,
-                    points: r.steps.iter().map(|s| (s.0, s.3)).collect(),
-                });
-            }
-        }
-    }
-    c.figures.push(Figure {
-        name: "step_convergence".into(),
-        title: "Curved line: flange thickness by step depth".into(),
-        x_label: "distance, km".into(),
-        y_label: "Sd, mm".into(),
-        series,
-    });
+    let variants: Vec<(String, String, CampaignSpec)> = [0.05, 0.1, 0.2]
+        .iter()
+        .map(|&d| {
+            let mut s = spec(CURVED);
+            s.wear.max_depth_per_step_mm = d;
+            (format!("depth_{d}"), label(d), s)
+        })
+        .collect();
+    self_convergence(&mut c, &variants, 0.05, REPRO);
     c
+}
+
+/// The curved line's distance to its re-profiling limit with FASTSIM grids 161 × 49, 81 × 25
+/// (shipped) and 41 × 13: each within 5 % of the finest.
+pub fn grid_convergence(ctx: &Context) -> Comparison {
+    let mut c = Comparison::new(
+        "grid_convergence",
+        "Curved line: convergence in the FASTSIM grid",
+        "`examples/curved-line-100000km.json` (dry, runs to its qR limit) with \
+         `contact.fastsim_grid` 161 × 49, 81 × 25 (shipped) and 41 × 13, the grid on which each \
+         patch's wear is distributed: the distance at which it ends. The finest grid is the \
+         reference; the tolerance is the line's reproducibility rounded up to 5 %.",
+    );
+    let grids = [[161, 49], [81, 25], [41, 13]];
+    let label = |g: [usize; 2]| format!("a {} × {} grid", g[0], g[1]);
+    let id = |g: [usize; 2]| format!("grid_{}x{}", g[0], g[1]);
+    if ctx.quick {
+        for g in &grids[1..] {
+            c.not_run(
+                &id(*g),
+                format!("distance to the limit at {}", label(*g)),
+                format!("railwear at {} (self-convergence)", label(grids[0])),
+                "long; not run with --quick",
+            );
+        }
+        return c;
+    }
+    let variants: Vec<(String, String, CampaignSpec)> = grids
+        .iter()
+        .map(|&g| {
+            let mut s = spec(CURVED);
+            s.contact.fastsim_grid = g;
+            (id(g), label(g), s)
+        })
+        .collect();
+    self_convergence(&mut c, &variants, 0.05, REPRO);
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::Status;
+
+    /// The study on a cheap case (R = −600 m at 1 mm per update, a 15 × 15 grid, to its qR
+    /// limit): a variant identical to the reference ends at the same distance and passes; one
+    /// with a tenth of the wear ends ten times farther and fails.
+    #[test]
+    fn a_self_convergence_study_passes_its_own_spec_and_fails_another() {
+        let base: CampaignSpec = serde_json::from_value(serde_json::json!({
+            "distance_m": 1e8,
+            "rig": {"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0},
+            "speed_m_s": 22.0,
+            "wear": {"max_depth_per_step_mm": 1.0},
+            "contact": {"fastsim_grid": [15, 15]},
+            "simulation": {"time_per_step_s": 0.3, "settle_s": 1.5, "sample_dt_s": 0.01, "max_steps": 200}
+        }))
+        .unwrap();
+        let mut tenth = base.clone();
+        tenth.wear.scale = 0.1;
+        let mut c = Comparison::new("study", "a study", "");
+        let variants = vec![
+            ("reference".to_string(), "the base".to_string(), base.clone()),
+            ("same".to_string(), "the base again".to_string(), base),
+            ("tenth".to_string(), "a tenth of the wear".to_string(), tenth),
+        ];
+        self_convergence(&mut c, &variants, 0.05, "test");
+        let st: Vec<(&str, Status)> = c.rows.iter().map(|r| (r.id.as_str(), r.status)).collect();
+        assert_eq!(
+            st,
+            [("study/same", Status::Pass), ("study/tenth", Status::Fail)],
+            "{:?}",
+            c.rows
+        );
+        assert_eq!(c.rows[0].railwear, c.rows[0].reference.split(' ').next().unwrap());
+        assert_eq!(c.figures.len(), 1);
+        assert_eq!(c.figures[0].series.len(), 3);
+    }
 }
