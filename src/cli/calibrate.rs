@@ -450,38 +450,52 @@ fn search(
     finish(args, base, &report, &comparison)
 }
 
+/// The benches' case as JSON: the R = −600 m curve of tests/calibration_scale.rs (balanced
+/// cant, 0.5 mm per update, a 25 × 25 wear grid) at `wear.scale` `scale` and
+/// `wear.flange_scale` `flange`, over `distance_m`.
+fn bench_spec_json(scale: f64, flange: f64, distance_m: f64) -> serde_json::Value {
+    serde_json::json!({
+        "distance_m": distance_m,
+        "rig": {"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0},
+        "speed_m_s": 22.0,
+        "wear": {"scale": scale, "flange_scale": flange, "max_depth_per_step_mm": 0.5},
+        "contact": {"fastsim_grid": [25, 25]},
+        "simulation": {"time_per_step_s": 0.3, "settle_s": 1.5, "sample_dt_s": 0.01, "max_steps": 200}
+    })
+}
+
+/// [`bench_spec_json`] over 100 000 km (to its first limit), parsed.
+fn bench_spec(scale: f64, flange: f64) -> Result<CampaignSpec, CliError> {
+    serde_json::from_value(bench_spec_json(scale, flange, 1e8)).map_err(json_err)
+}
+
+/// `spec` run to its end in memory: every step's metrics and the limit crossed.
+fn history_of(spec: &CampaignSpec) -> Result<History, CliError> {
+    let mut h = History::default();
+    let end = run(
+        spec,
+        None,
+        &mut |s| {
+            h.steps.push(s.metrics);
+            Control::Continue
+        },
+        &AtomicBool::new(false),
+    )
+    .map_err(|e| CliError {
+        message: e.to_string(),
+        code: 1,
+    })?;
+    h.limit = end.limit;
+    Ok(h)
+}
+
 /// `railwear bench calibration`: the R = −600 m curve of tests/calibration_scale.rs (0.5 mm
 /// per update, a 25 × 25 wear grid) run once as a campaign to its first limit, then calibrated
 /// (its one campaign and the fit) to records made from that campaign as if the truth were at
 /// `wear.scale` 2; prints both wall times, their ratio and the fitted scale.
 pub fn bench() -> Result<(), CliError> {
-    let spec_json = serde_json::json!({
-        "distance_m": 1e8,
-        "rig": {"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0},
-        "speed_m_s": 22.0,
-        "wear": {"max_depth_per_step_mm": 0.5},
-        "contact": {"fastsim_grid": [25, 25]},
-        "simulation": {"time_per_step_s": 0.3, "settle_s": 1.5, "sample_dt_s": 0.01, "max_steps": 200}
-    });
-    let spec: CampaignSpec = serde_json::from_value(spec_json).map_err(json_err)?;
-    let once = |spec: &CampaignSpec| -> Result<History, CliError> {
-        let mut h = History::default();
-        let end = run(
-            spec,
-            None,
-            &mut |s| {
-                h.steps.push(s.metrics);
-                Control::Continue
-            },
-            &std::sync::atomic::AtomicBool::new(false),
-        )
-        .map_err(|e| CliError {
-            message: e.to_string(),
-            code: 1,
-        })?;
-        h.limit = end.limit;
-        Ok(h)
-    };
+    let spec = bench_spec(1.0, 1.0)?;
+    let once = history_of;
     let t0 = std::time::Instant::now();
     let campaign = once(&spec)?;
     let campaign_s = t0.elapsed().as_secs_f64();
@@ -560,34 +574,11 @@ pub fn bench() -> Result<(), CliError> {
 /// 0.1..10 in a temporary folder; prints the campaigns it ran (the cap is
 /// [`MAX_RUNS`]), its wall time beside one campaign's, and the fitted values.
 pub fn bench_search() -> Result<(), CliError> {
-    let spec_json = |scale: f64, flange: f64, distance_m: f64| {
-        serde_json::json!({
-            "distance_m": distance_m,
-            "rig": {"kind": "track", "curve_radius_m": -600.0, "cant_mm": 120.0},
-            "speed_m_s": 22.0,
-            "wear": {"scale": scale, "flange_scale": flange, "max_depth_per_step_mm": 0.5},
-            "contact": {"fastsim_grid": [25, 25]},
-            "simulation": {"time_per_step_s": 0.3, "settle_s": 1.5, "sample_dt_s": 0.01, "max_steps": 200}
-        })
-    };
-    let truth: CampaignSpec = serde_json::from_value(spec_json(2.0, 0.5, 1e8)).map_err(json_err)?;
+    let truth = bench_spec(2.0, 0.5)?;
     let t0 = std::time::Instant::now();
-    let mut h = History::default();
-    let end = run(
-        &truth,
-        None,
-        &mut |s| {
-            h.steps.push(s.metrics);
-            Control::Continue
-        },
-        &AtomicBool::new(false),
-    )
-    .map_err(|e| CliError {
-        message: e.to_string(),
-        code: 1,
-    })?;
+    let h = history_of(&truth)?;
     let campaign_s = t0.elapsed().as_secs_f64();
-    let Some(limit) = end.limit else {
+    let Some(limit) = h.limit else {
         return Err(CliError {
             message: "the bench truth reached no limit".into(),
             code: 1,
@@ -612,7 +603,10 @@ pub fn bench_search() -> Result<(), CliError> {
     let dir = std::env::temp_dir().join(format!("railwear-bench-search-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).map_err(|e| super::run::io_err(&dir, e))?;
-    write(&dir.join("base.json"), &spec_json(1.0, 1.0, 1000.0).to_string())?;
+    write(
+        &dir.join("base.json"),
+        &bench_spec_json(1.0, 1.0, 1000.0).to_string(),
+    )?;
     write(&dir.join("shop.csv"), &csv)?;
     let args = CalibrateArgs {
         spec: dir.join("base.json"),
