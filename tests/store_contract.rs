@@ -850,3 +850,109 @@ async fn sqlite_database_of_the_previous_schema_migrates_forward() {
     // Opening again is a no-op (checksums match).
     Store::open(db.to_str().unwrap(), 2).await.unwrap().close().await;
 }
+
+/// The migrator of `dir` (`sqlite` or `postgres`) and the first entry of its `store::reworded`
+/// list: (version, the other text's checksum, the file's checksum).
+async fn reworded_first(dir: &str, list: &[(i64, &str)]) -> (i64, Vec<u8>, Vec<u8>) {
+    let path = format!("{}/migrations/{dir}", env!("CARGO_MANIFEST_DIR"));
+    let m = sqlx::migrate::Migrator::new(std::path::Path::new(&path))
+        .await
+        .unwrap();
+    railwear::store::reworded::updates(list, &m)
+        .into_iter()
+        .next()
+        .unwrap()
+}
+
+/// A database that recorded the other text of a migration listed in `store::reworded` (its
+/// comments differ, its statements not) opens, and its record then holds the file's checksum; a
+/// recorded checksum of no known text is still refused, naming the version.
+#[tokio::test]
+async fn sqlite_migrations_of_reworded_comments_open() {
+    use sqlx::Connection;
+    let (version, old, file) = reworded_first("sqlite", railwear::store::reworded::SQLITE).await;
+    let dir = support::temp_dir("contract-reworded");
+    let db = dir.join("r.sqlite");
+    let url = format!("sqlite://{}", db.display());
+    Store::open(db.to_str().unwrap(), 2).await.unwrap().close().await;
+    let record = |sum: Vec<u8>| {
+        let url = url.clone();
+        async move {
+            let mut c = sqlx::SqliteConnection::connect(&url).await.unwrap();
+            sqlx::query("UPDATE _sqlx_migrations SET checksum = ? WHERE version = ?")
+                .bind(sum)
+                .bind(version)
+                .execute(&mut c)
+                .await
+                .unwrap();
+            c.close().await.unwrap();
+        }
+    };
+    let recorded = || {
+        let url = url.clone();
+        async move {
+            let mut c = sqlx::SqliteConnection::connect(&url).await.unwrap();
+            let v: Vec<u8> = sqlx::query_scalar("SELECT checksum FROM _sqlx_migrations WHERE version = ?")
+                .bind(version)
+                .fetch_one(&mut c)
+                .await
+                .unwrap();
+            v
+        }
+    };
+    record(old).await;
+    Store::open(db.to_str().unwrap(), 2)
+        .await
+        .expect("the other text's checksum opens")
+        .close()
+        .await;
+    assert_eq!(recorded().await, file);
+    record(vec![0; 48]).await;
+    let Err(e) = Store::open(db.to_str().unwrap(), 2).await else {
+        panic!("an unknown checksum is refused")
+    };
+    assert!(e.to_string().contains(&version.to_string()), "{e}");
+}
+
+/// As [`sqlite_migrations_of_reworded_comments_open`], on PostgreSQL.
+#[tokio::test]
+async fn postgres_migrations_of_reworded_comments_open() {
+    use sqlx::Connection;
+    let Some(url) = support::postgres_db("reworded").await else {
+        return;
+    };
+    let (version, old, file) = reworded_first("postgres", railwear::store::reworded::POSTGRES).await;
+    Store::open(&url, 2).await.unwrap().close().await;
+    let record = |sum: Vec<u8>| {
+        let url = url.clone();
+        async move {
+            let mut c = sqlx::PgConnection::connect(&url).await.unwrap();
+            sqlx::query("UPDATE _sqlx_migrations SET checksum = $1 WHERE version = $2")
+                .bind(sum)
+                .bind(version)
+                .execute(&mut c)
+                .await
+                .unwrap();
+            c.close().await.unwrap();
+        }
+    };
+    record(old).await;
+    Store::open(&url, 2)
+        .await
+        .expect("the other text's checksum opens")
+        .close()
+        .await;
+    let mut c = sqlx::PgConnection::connect(&url).await.unwrap();
+    let now: Vec<u8> = sqlx::query_scalar("SELECT checksum FROM _sqlx_migrations WHERE version = $1")
+        .bind(version)
+        .fetch_one(&mut c)
+        .await
+        .unwrap();
+    assert_eq!(now, file);
+    c.close().await.unwrap();
+    record(vec![0; 48]).await;
+    let Err(e) = Store::open(&url, 2).await else {
+        panic!("an unknown checksum is refused")
+    };
+    assert!(e.to_string().contains(&version.to_string()), "{e}");
+}

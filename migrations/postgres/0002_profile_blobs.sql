@@ -1,4 +1,4 @@
--- Profiles stored once per campaign (issue 13). A step names its profiles by content hash
+-- Profiles stored once per campaign. A step names its profiles by content hash
 -- (SHA-256 of the profile's JSON text) in step_profile_refs, in order; each distinct text is
 -- stored once in profile_blobs (an unchanged rail, or left = right, costs a hash per step, not
 -- another copy). New step rows leave steps.profiles empty; rows written before this migration

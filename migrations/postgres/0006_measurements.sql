@@ -1,4 +1,4 @@
--- Measurement sets (issue 24): what a wheel shop measured on worn wheels. `body` is the checked
+-- Measurement sets: what a wheel shop measured on worn wheels. `body` is the checked
 -- set as JSON text (name, records with their values, the metrics measured on a profile and the
 -- profile's points; src/store/measurements.rs), `records` its record count.
 CREATE TABLE measurement_sets (

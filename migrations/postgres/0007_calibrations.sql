@@ -1,4 +1,4 @@
--- Calibrations (issue 24): a fit of the model to a measurement set. `request` is the checked
+-- Calibrations: a fit of the model to a measurement set. `request` is the checked
 -- request as JSON text (the base spec, the measurement set itself, the parameter and its range,
 -- the uncertainties); its campaigns are ordinary campaign rows that name it (`calibration_id`),
 -- claimed, leased, resumed, cancelled and deleted like any campaign. The result is read from

@@ -1,4 +1,4 @@
--- Notes stored once (issue 13, src/store/notes.rs): each note of a campaign's profiles once, as
+-- Notes stored once (src/store/notes.rs): each note of a campaign's profiles once, as
 -- a linked list keyed by the hash chain of the notes up to it; a stored profile names the chain
 -- hash of its last note instead of carrying the whole (ever-growing) array.
 CREATE TABLE profile_notes (

@@ -1,4 +1,4 @@
--- Parameter studies (issue 14): a sweep is a named set of ordinary campaigns that differ in the
+-- Parameter studies: a sweep is a named set of ordinary campaigns that differ in the
 -- varied fields. `paths` is the JSON list of the varied paths as submitted, `vary` the whole
 -- `vary` array (paths, values, labels), JSON text. Each member is a campaign row that names its
 -- sweep, its member index and its varied values ({"values": {PATH: VALUE}, "labels": {…}}).

@@ -29,6 +29,7 @@ pub mod calibrations;
 pub mod measurements;
 pub mod notes;
 pub mod postgres;
+pub mod reworded;
 pub mod sqlite;
 pub mod sweeps;
 

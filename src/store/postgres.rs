@@ -204,6 +204,19 @@ impl PgStore {
             .connect_with(options)
             .await?;
         let migrator = sqlx::migrate!("./migrations/postgres");
+        let applied: bool = sqlx::query_scalar("SELECT to_regclass('_sqlx_migrations') IS NOT NULL")
+            .fetch_one(&pool)
+            .await?;
+        if applied {
+            for (version, old, new) in super::reworded::updates(super::reworded::POSTGRES, &migrator) {
+                sqlx::query("UPDATE _sqlx_migrations SET checksum = $1 WHERE version = $2 AND checksum = $3")
+                    .bind(new)
+                    .bind(version)
+                    .bind(old)
+                    .execute(&pool)
+                    .await?;
+            }
+        }
         match pooler {
             Pooler::None => migrator.run(&pool).await?,
             Pooler::Transaction => {
