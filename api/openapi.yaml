@@ -65,8 +65,8 @@ paths:
     get:
       summary: The validation report (railwear against published data), as committed.
       description: >-
-        docs/validation/VALIDATION.md of the build, embedded in the binary: written by
-        `railwear validate --quick --out docs/validation` and checked against a fresh run by
+        docs/VALIDATION.md of the build, embedded in the binary: written by
+        `railwear validate --quick --out docs` and checked against a fresh run by
         tests/validate.rs. Its figures (SVG) sit beside it in the repository. Open without a
         token, like the dashboard.
       responses:

@@ -222,8 +222,10 @@ async fn two_scales_recover_the_truth_on_the_cli_and_on_workers_killed_mid_searc
         f_lo <= TRUE_FLANGE && TRUE_FLANGE <= f_hi,
         "flange scale {f} in [{f_lo}, {f_hi}]: {cli}"
     );
-    // The records settle both: each interval well inside its range (20 / 0.05 and 10 / 0.1).
-    assert!(c_hi / c_lo < 1.6, "scale interval [{c_lo}, {c_hi}]");
+    // The records settle both: each interval well inside its range (20 / 0.05 = 400 and
+    // 10 / 0.1 = 100): the scale's within a ratio of 1.7 (about ±25 % around its value, what
+    // σ-size noise on 60 records and the 4 % trial lattice leave), the flange scale's of 4.
+    assert!(c_hi / c_lo < 1.7, "scale interval [{c_lo}, {c_hi}]");
     assert!(f_hi / f_lo < 4.0, "flange-scale interval [{f_lo}, {f_hi}]");
     let rp = &cli["reprofile"];
     let (r_lo, r_hi) = (

@@ -6,13 +6,28 @@
 //! with railwear's free-rolling pitch.
 //!
 //! The comparison is `railwear::validate::mbench` (the report's own rows, so this test and
-//! docs/validation cannot disagree). Tolerances (the module's docs): normal force 5 %; lateral
+//! docs/VALIDATION.md cannot disagree). Tolerances (the module's docs): normal force 5 %; lateral
 //! force 10 % or 300 N where it is under 3 kN; Tγ 15 % tread, 20 % flange; contact position
 //! 0.5 mm outside the jump zone Y 4.5–6.5 mm; angle, p_max and creepages as the report states.
 //! Where Hertz + FASTSIM does not reach a tolerance, `mbench::REACHED` names the bound reached and
 //! why: such a row deviates, and one beyond its bound fails.
 
 mod common;
+
+use railwear::profile::source::ProfileSource;
+
+/// A-2.2's wheel and rail (the benchmark's S1002 and UIC60 1:40 files) and its 21 inputs.
+fn case(dir: &std::path::Path) -> (ProfileSource, ProfileSource, Vec<mbench::A22Input>) {
+    let src = |n: &str| {
+        ProfileSource::from_cli(dir.join("profiles").join(n).to_str().unwrap(), false, false).unwrap()
+    };
+    let inp = std::fs::read_to_string(dir.join("contact/mbench_a22_left.inp")).unwrap();
+    (
+        src("MBench_S1002_v3.prw"),
+        src("MBench_UIC60_v3.prr"),
+        mbench::parse_inp(&inp),
+    )
+}
 
 use railwear::dynamics::analysis::wheelset_contact::Pitch;
 use railwear::validate::{Context, Status, mbench};
@@ -90,17 +105,7 @@ fn the_free_pitch_is_near_contacts_and_leaves_no_torque() {
     let Some(dir) = common::reference_dir() else {
         return;
     };
-    let read = |n: &str| std::fs::read_to_string(dir.join("contact").join(n)).unwrap();
-    let src = |n: &str| {
-        railwear::profile::source::ProfileSource::from_cli(
-            dir.join("profiles").join(n).to_str().unwrap(),
-            false,
-            false,
-        )
-        .unwrap()
-    };
-    let (wheel, rail) = (src("MBench_S1002_v3.prw"), src("MBench_UIC60_v3.prr"));
-    let inputs = mbench::parse_inp(&read("mbench_a22_left.inp"));
+    let (wheel, rail, inputs) = case(&dir);
     assert_eq!(inputs.len(), 21);
     for i in &inputs {
         let rep = mbench::run_case(i, Pitch::Free, &wheel, &rail).unwrap();
@@ -127,4 +132,42 @@ fn the_free_pitch_is_near_contacts_and_leaves_no_torque() {
             rep.spin_torque_nm
         );
     }
+}
+
+/// The spin creepage takes the contact angle to the wheelset axle: the wheel spins about its
+/// axle, so the spin about the contact normal is Ω·sin δ_axle (Kalker 1990, §1.4; CONTACT's
+/// CPHI). On the left wheel's tread at Y = 7…10 mm the wheelset's roll (CONTACT's ROLL, −5 to
+/// −11 mrad) is as large as the tread's own angle, and the track-plane angle gives half of
+/// CONTACT's spin (0.024 against 0.049 /m at Y = 10 mm). The prescribed kinematics are CONTACT's
+/// (its Y, roll, yaw and VPITCH), so the two spins are one formula on two geometries: within
+/// 10 %, the report's spin tolerance.
+#[test]
+fn the_spin_takes_the_angle_to_the_axle() {
+    let Some(dir) = common::reference_dir() else {
+        return;
+    };
+    let (wheel, rail, inputs) = case(&dir);
+    let read = |n: &str| std::fs::read_to_string(dir.join("contact").join(n)).unwrap();
+    let refs = [
+        mbench::parse_ref_out(&read("mbench_a22_left.ref_out")),
+        mbench::parse_ref_out(&read("mbench_a22_right.ref_out")),
+    ];
+    let mut checked = 0;
+    for (k, i) in inputs.iter().enumerate().filter(|(_, i)| i.y_mm >= 7.0) {
+        let rep = mbench::run_case(i, Pitch::Rate(i.vpitch), &wheel, &rail).unwrap();
+        let [left, _] = mbench::pairs(i, &rep, &rep, [&refs[0][k], &refs[1][k]]);
+        assert!(!left.flange, "Y {}: the left wheel is on its tread", i.y_mm);
+        let (ours, contact) = left.spin_per_m;
+        println!(
+            "Y {:4.1} mm: left spin {ours:.4} /m, CONTACT {contact:.4} /m",
+            i.y_mm
+        );
+        assert!(
+            (ours / contact - 1.0).abs() <= 0.10,
+            "Y {}: left tread spin {ours} /m against CONTACT's {contact} /m",
+            i.y_mm
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 7, "positions Y = 7 … 10 mm");
 }

@@ -1,6 +1,9 @@
-//! `railwear validate --quick`: the committed report (docs/validation/) is what a fresh run
-//! gives. A physics change that turns a row from pass to fail (or back), adds or removes a row,
-//! fails here until the report is regenerated with the command named at its top.
+//! `railwear validate --quick`: the committed report (docs/VALIDATION.md, docs/validation.json,
+//! figures in docs/validation/) is what a fresh run gives. The committed report is the full
+//! run (`railwear validate --out docs`, its long campaigns included); a quick run must give the
+//! same status for every row it runs, and list the long ones as not run. A physics change that
+//! turns a row from pass to fail (or back), adds or removes a row, fails here until the report
+//! is regenerated with the command named at its top.
 
 mod common;
 
@@ -8,7 +11,7 @@ use std::collections::BTreeMap;
 
 use railwear::validate::{self, Context, Status};
 
-const COMMITTED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/validation");
+const COMMITTED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/docs");
 
 /// Row id → status of a `validation.json`.
 fn statuses(json: &str) -> BTreeMap<String, String> {
@@ -48,34 +51,44 @@ fn the_committed_report_matches_a_fresh_quick_run() {
     let fresh = std::fs::read_to_string(out.join("validation.json")).unwrap();
     let committed = std::fs::read_to_string(format!("{COMMITTED}/validation.json")).unwrap();
     let (a, b) = (statuses(&fresh), statuses(&committed));
+    let full = committed.contains("\"quick\": false");
     let differ: Vec<String> = a
         .keys()
         .chain(b.keys())
-        .filter(|k| a.get(*k) != b.get(*k))
+        .filter(|k| {
+            let long = a.get(*k).is_some_and(|s| s == "not_run") && b.get(*k).is_some_and(|s| s != "not_run");
+            a.get(*k) != b.get(*k) && !(full && long)
+        })
         .map(|k| format!("{k}: fresh {:?}, committed {:?}", a.get(k), b.get(k)))
         .collect();
     assert!(
         differ.is_empty(),
-        "docs/validation is stale (run `railwear validate --quick --out docs/validation` from the repository root): {differ:#?}"
+        "docs/VALIDATION.md is stale (run `railwear validate --out docs` from the repository root): {differ:#?}"
     );
     assert!(a.values().all(|s| s != "fail"), "{stdout}");
+    assert!(
+        b.values().all(|s| s != "fail"),
+        "the committed report has a failing row"
+    );
     // The committed markdown names the command that writes it and links a figure per comparison
-    // that ran; the fresh one is the same text but for the --out folder it names.
+    // that ran; a figure of a comparison the quick run leaves out is only in the committed one.
     let md = std::fs::read_to_string(format!("{COMMITTED}/VALIDATION.md")).unwrap();
-    assert!(md.contains("`railwear validate --quick --out docs/validation`"));
+    let command = if full {
+        "`railwear validate --out docs`"
+    } else {
+        "`railwear validate --quick --out docs`"
+    };
+    assert!(md.contains(command), "the report names {command}");
     let fresh_md = std::fs::read_to_string(out.join("VALIDATION.md")).unwrap();
-    if fresh_md.replace(out.to_str().unwrap(), "docs/validation") != md {
-        eprintln!(
-            "note: the report's values differ from the committed ones (pass/fail agree); regenerate it"
-        );
-    }
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = line.rsplit_once('(').unwrap().1.trim_end_matches(')');
-        assert!(out.join(file).is_file(), "fresh run lacks {file}");
         assert!(
             std::path::Path::new(COMMITTED).join(file).is_file(),
             "committed report lacks {file}"
         );
+        if fresh_md.contains(line) {
+            assert!(out.join(file).is_file(), "fresh run lacks {file}");
+        }
     }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -36,6 +36,11 @@ pub struct ContactPoint {
     /// Contact angle relative to the track plane, rad; positive when the contact normal on
     /// the wheel leans toward the track centre (tread cone and flange give positive angles).
     pub contact_angle_rad: f64,
+    /// Contact angle relative to the wheelset axle, rad (same sign): the angle of the spin
+    /// creepage, since the wheel spins about its axle (Kalker 1990, §1.4). It differs from
+    /// `contact_angle_rad` by the wheelset roll. `None`: geometries without roll, the same angle.
+    #[serde(default)]
+    pub axle_angle_rad: Option<f64>,
     /// Lateral offset of the contact point from its nominal position ±l0, m, positive away
     /// from the track centre (so the lateral lever arm of this contact is l0 + offset).
     pub lateral_offset_m: f64,
@@ -62,6 +67,11 @@ pub struct ContactPoint {
 }
 
 impl ContactPoint {
+    /// Angle of the spin creepage, rad: [`Self::axle_angle_rad`], else the contact angle.
+    pub fn spin_angle_rad(&self) -> f64 {
+        self.axle_angle_rad.unwrap_or(self.contact_angle_rad)
+    }
+
     /// Transverse curvature sum used by Hertz, 1/m.
     pub fn transverse_curvature_sum(&self) -> f64 {
         self.transverse_curvature_sum_per_m
@@ -85,6 +95,10 @@ impl crate::geometry::Blend for ContactPoint {
         ContactPoint {
             rolling_radius_m: l(self.rolling_radius_m, o.rolling_radius_m),
             contact_angle_rad: l(self.contact_angle_rad, o.contact_angle_rad),
+            axle_angle_rad: match (self.axle_angle_rad, o.axle_angle_rad) {
+                (Some(a), Some(b)) => Some(l(a, b)),
+                _ => None,
+            },
             lateral_offset_m: l(self.lateral_offset_m, o.lateral_offset_m),
             wheel_transverse_curvature_per_m: l(
                 self.wheel_transverse_curvature_per_m,

@@ -135,6 +135,7 @@ impl TableGeometry {
                     .map(|p| ContactPoint {
                         rolling_radius_m: p.rolling_radius_mm * 1e-3,
                         contact_angle_rad: p.contact_angle_rad,
+                        axle_angle_rad: Some(p.axle_angle_rad),
                         // Lever arm for now; the offset from l0 is taken below.
                         lateral_offset_m: (p.contact_y_track_mm - sgn * ya[k]) * 1e-3,
                         wheel_transverse_curvature_per_m: p.wheel_curvature_per_mm * 1e3,

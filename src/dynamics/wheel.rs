@@ -117,6 +117,8 @@ pub(crate) struct WheelLoads {
 struct Pre {
     cs: f64,
     sn: f64,
+    /// sin of the spin's angle, to the axle ([`ContactPoint::spin_angle_rad`]).
+    spin_sn: f64,
     a2: f64,
     b2: f64,
     /// N per m^1.5 of vertical approach beyond the gap: (cos δ/k)^1.5.
@@ -241,6 +243,7 @@ pub(crate) fn patch_constants(
         *p = Pre {
             cs,
             sn,
+            spin_sn: c.spin_angle_rad().sin(),
             a2,
             b2,
             stiff,
@@ -302,7 +305,7 @@ pub(crate) fn wheel_loads_with<C: CreepForceLaw>(
                 normal_load_n: normal[i],
                 xi: 1.0 - r / st.r0_m - sgn * l * st.yaw_rate_rad_s / v,
                 eta: st.lateral_slip / p.cs,
-                phi_per_m: st.yaw_rate_rad_s * p.cs / v - sgn * p.sn * (1.0 / r + kr),
+                phi_per_m: st.yaw_rate_rad_s * p.cs / v - sgn * p.spin_sn * (1.0 / r + kr),
                 longitudinal_curvature_sum_per_m: p.a2,
                 transverse_curvature_sum_per_m: p.b2,
                 speed_m_s: v,

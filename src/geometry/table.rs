@@ -46,6 +46,11 @@ pub struct TablePatch {
     pub rolling_radius_mm: f64,
     /// Contact angle including the wheelset roll, rad (sign as [`SideTable::contact_angle_rad`]).
     pub contact_angle_rad: f64,
+    /// Contact angle relative to the wheelset axle, rad: the wheel profile's own slope at the
+    /// contact, −atan(z′), without the roll (same sign). The rolling wheel's angular velocity
+    /// lies along the axle, so its spin about the contact normal is Ω·sin of this angle
+    /// (Kalker 1990, §1.4; CONTACT's `m_wr` takes the same angle).
+    pub axle_angle_rad: f64,
     /// Wheel transverse curvature at the contact, 1/mm (convex positive).
     pub wheel_curvature_per_mm: f64,
     /// Rail transverse curvature at the contact, 1/mm (convex positive).
@@ -94,6 +99,7 @@ impl Blend for TablePatch {
             contact_y_track_mm: l(self.contact_y_track_mm, o.contact_y_track_mm),
             rolling_radius_mm: l(self.rolling_radius_mm, o.rolling_radius_mm),
             contact_angle_rad: l(self.contact_angle_rad, o.contact_angle_rad),
+            axle_angle_rad: l(self.axle_angle_rad, o.axle_angle_rad),
             wheel_curvature_per_mm: l(self.wheel_curvature_per_mm, o.wheel_curvature_per_mm),
             rail_curvature_per_mm: l(self.rail_curvature_per_mm, o.rail_curvature_per_mm),
             curvature_sum_per_mm: l(self.curvature_sum_per_mm, o.curvature_sum_per_mm),
@@ -229,6 +235,7 @@ impl SideTable {
                     contact_y_track_mm: p.y_local,
                     rolling_radius_mm: self.r0_mm + p.zw.0,
                     contact_angle_rad: angle,
+                    axle_angle_rad: -zw1.atan(),
                     wheel_curvature_per_mm: kw,
                     rail_curvature_per_mm: kr,
                     curvature_sum_per_mm: secant,

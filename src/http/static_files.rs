@@ -5,8 +5,8 @@
 //!   `#/campaign/{id}`, `#/analysis`).
 //! - `GET /static/{file}` — its assets by flat name (`app.js`, `sweeps.js`, `style.css`, and the vendored
 //!   uPlot 1.6.32 files `uPlot.iife.min.js`, `uPlot.min.css`, `uPlot.LICENSE`); 404 otherwise.
-//! - `GET /validation` — the committed validation report (`docs/validation/VALIDATION.md`,
-//!   written by `railwear validate --quick --out docs/validation`) as `text/markdown`.
+//! - `GET /validation` — the committed validation report (`docs/VALIDATION.md`,
+//!   written by `railwear validate --quick --out docs`) as `text/markdown`.
 
 use axum::Router;
 use axum::extract::Path;
@@ -25,7 +25,7 @@ struct Asset {
 
 const INDEX: &[u8] = include_bytes!("../../static/index.html");
 /// The committed validation report (kept current by tests/validate.rs).
-const VALIDATION: &str = include_str!("../../docs/validation/VALIDATION.md");
+const VALIDATION: &str = include_str!("../../docs/VALIDATION.md");
 
 /// The assets served under `/static/`.
 const ASSETS: &[Asset] = &[

@@ -636,10 +636,8 @@ pub fn compare(ctx: &Context) -> Comparison {
          quantity over the positions (its worst shown); the creepages, angle and p_max are the \
          most loaded patch's. In the jump zone (Y 4.5–6.5 mm) the contact moves from tread to \
          flange and a tenth of a millimetre in y moves it by tens of millimetres, so positions, \
-         angles and the patch quantities are not compared there; forces and Tγ are. railwear's spin \
-         takes the contact angle in the track plane, CONTACT's the angle to the rolled axle: \
-         they differ by the roll (up to 11 mrad at Y = 10 mm), within the spin's tolerance but \
-         visible on the left wheel's tread (0.024 against 0.049 /m at Y = 10 mm).",
+         angles and the patch quantities are not compared there; forces and Tγ are. Both codes take \
+         the spin's angle to the rolled axle (the wheel spins about it), not to the track plane.",
     );
     let all = match positions(ctx) {
         None => {

@@ -164,7 +164,13 @@ pub struct Context {
     pub reference: Option<PathBuf>,
     /// Leave out the long campaigns.
     pub quick: bool,
+    /// The long campaigns' results by spec (JSON text): each distinct spec runs once.
+    pub runs: RunCache,
 }
+
+/// Campaign results by spec (JSON text), shared by the comparisons of one report.
+pub type RunCache =
+    std::sync::Arc<std::sync::Mutex<std::collections::HashMap<String, Result<wear::Run, String>>>>;
 
 /// Why a reference file could not be used.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -179,6 +185,7 @@ impl Context {
             return Ok(Context {
                 reference: Some(dir.to_path_buf()),
                 quick,
+                runs: Default::default(),
             });
         }
         if require {
@@ -190,6 +197,7 @@ impl Context {
         Ok(Context {
             reference: None,
             quick,
+            runs: Default::default(),
         })
     }
 
@@ -219,6 +227,9 @@ pub struct Report {
 
 /// Run every comparison (the long ones unless `ctx.quick`).
 pub fn run(ctx: &Context) -> Report {
+    if !ctx.quick {
+        wear::prefetch(ctx);
+    }
     let comparisons = vec![
         en15302::compare(ctx),
         contact::kalker_1982(ctx),
@@ -352,7 +363,7 @@ impl Report {
                 );
             }
             for fig in &c.figures {
-                let _ = writeln!(s, "\n![{}]({}.svg)", fig.title, fig.name);
+                let _ = writeln!(s, "\n![{}](validation/{}.svg)", fig.title, fig.name);
             }
             s.push('\n');
         }
@@ -366,15 +377,17 @@ impl Report {
         s
     }
 
-    /// Write `VALIDATION.md`, `validation.json` and the figures into `dir` (created if
-    /// missing). `out` is how the folder is named at the top of the markdown.
+    /// Write `VALIDATION.md` and `validation.json` into `dir` and the figures into
+    /// `dir/validation/` (created if missing). `out` is how the folder is named at the top of
+    /// the markdown.
     pub fn write(&self, dir: &Path, out: &str) -> std::io::Result<()> {
-        std::fs::create_dir_all(dir)?;
+        let figures = dir.join("validation");
+        std::fs::create_dir_all(&figures)?;
         std::fs::write(dir.join("VALIDATION.md"), self.to_markdown(out))?;
         std::fs::write(dir.join("validation.json"), self.to_json())?;
         for c in &self.comparisons {
             for f in &c.figures {
-                std::fs::write(dir.join(format!("{}.svg", f.name)), f.to_svg())?;
+                std::fs::write(figures.join(format!("{}.svg", f.name)), f.to_svg())?;
             }
         }
         Ok(())

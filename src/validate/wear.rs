@@ -22,6 +22,7 @@ const SERVICE_SRC: &str =
 
 /// One campaign's history: (distance km, max depth left mm, max depth right mm) per step, the
 /// end status and the limit crossed, if any.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Run {
     /// Per-step (km, left max depth mm, right max depth mm, left Sd mm).
     pub steps: Vec<(f64, f64, f64, f64)>,
@@ -29,6 +30,55 @@ pub struct Run {
     pub distance_km: f64,
     /// Whether it ended at a limit.
     pub limit: bool,
+}
+
+/// `spec`'s run from `ctx`'s cache, or run now (and kept).
+pub fn cached(ctx: &Context, spec: &CampaignSpec) -> Result<Run, String> {
+    let key = serde_json::to_string(spec).expect("a spec serialises");
+    if let Some(r) = ctx.runs.lock().expect("the cache lock").get(&key) {
+        return r.clone();
+    }
+    let r = campaign(spec);
+    ctx.runs.lock().expect("the cache lock").insert(key, r.clone());
+    r
+}
+
+/// Every long comparison's specs, each distinct one once, the longest (finest) first.
+fn long_specs() -> Vec<CampaignSpec> {
+    let mut all: Vec<CampaignSpec> = Vec::new();
+    all.extend(step_variants().into_iter().map(|v| v.2));
+    all.extend(grid_variants().into_iter().map(|v| v.2));
+    all.extend(LAWS.iter().map(|&(law, _)| law_spec(CURVED, law)));
+    all.extend(LAWS.iter().map(|&(law, _)| law_spec(REGIONAL, law)));
+    let mut seen = std::collections::HashSet::new();
+    all.retain(|s| seen.insert(serde_json::to_string(s).expect("a spec serialises")));
+    all
+}
+
+/// Run the long comparisons' distinct campaigns at once on the rayon pool into `ctx`'s cache
+/// (the shipped curved line is one spec of three comparisons; each campaign's outputs do not
+/// depend on the threads it runs on).
+pub fn prefetch(ctx: &Context) {
+    use rayon::prelude::*;
+    let runs: Vec<(String, Result<Run, String>)> = long_specs()
+        .par_iter()
+        .map(|s| (serde_json::to_string(s).expect("a spec serialises"), campaign(s)))
+        .collect();
+    ctx.runs.lock().expect("the cache lock").extend(runs);
+}
+
+/// The shipped wear laws, with their spec names.
+const LAWS: [(LawName, &str); 3] = [
+    (LawName::Kth, "kth"),
+    (LawName::Usfd, "usfd"),
+    (LawName::Brr, "brr"),
+];
+
+/// The example `text` with wear law `law`.
+fn law_spec(text: &str, law: LawName) -> CampaignSpec {
+    let mut s = spec(text);
+    s.wear.law = law;
+    s
 }
 
 /// Run `spec` to its end, recording every step.
@@ -67,13 +117,8 @@ pub fn regional_laws(ctx: &Context) -> Comparison {
          usfd, brr); the wheels' largest wear depth beside the service figure.",
     );
     let (lo, hi) = SERVICE_TREAD_MM_PER_100000_KM;
-    let laws = [
-        (LawName::Kth, "kth"),
-        (LawName::Usfd, "usfd"),
-        (LawName::Brr, "brr"),
-    ];
     if ctx.quick {
-        for (_, name) in laws {
+        for (_, name) in LAWS {
             c.not_run(
                 &format!("{name}_max_depth"),
                 format!("{name}: largest wheel wear depth per 100 000 km, mm"),
@@ -84,10 +129,8 @@ pub fn regional_laws(ctx: &Context) -> Comparison {
         return c;
     }
     let mut series = Vec::new();
-    for (law, name) in laws {
-        let mut s = spec(REGIONAL);
-        s.wear.law = law;
-        match campaign(&s) {
+    for (law, name) in LAWS {
+        match cached(ctx, &law_spec(REGIONAL, law)) {
             Err(e) => c.row(
                 &format!("{name}_max_depth"),
                 format!("{name}: campaign"),
@@ -156,13 +199,8 @@ pub fn curved_laws(ctx: &Context) -> Comparison {
     );
     let src = "service experience where flange wear is severe, about 15 000 km between \
                re-profilings, as quoted in README.md (How sure a figure is)";
-    let laws = [
-        (LawName::Kth, "kth"),
-        (LawName::Usfd, "usfd"),
-        (LawName::Brr, "brr"),
-    ];
     if ctx.quick {
-        for (_, name) in laws {
+        for (_, name) in LAWS {
             c.not_run(
                 &format!("{name}_reprofile"),
                 format!("{name}: distance to the first limit, km"),
@@ -173,10 +211,8 @@ pub fn curved_laws(ctx: &Context) -> Comparison {
         return c;
     }
     let mut series = Vec::new();
-    for (law, name) in laws {
-        let mut s = spec(CURVED);
-        s.wear.law = law;
-        match campaign(&s) {
+    for (law, name) in LAWS {
+        match cached(ctx, &law_spec(CURVED, law)) {
             Err(e) => c.row(
                 &format!("{name}_reprofile"),
                 format!("{name}: campaign"),
@@ -228,14 +264,17 @@ pub fn curved_laws(ctx: &Context) -> Comparison {
 /// reference; each other's end distance within `tol` of the reference's. A figure of the left
 /// wheel's Sd against distance, named after the comparison.
 pub fn self_convergence(
+    ctx: &Context,
     c: &mut Comparison,
     variants: &[(String, String, CampaignSpec)],
     tol: f64,
     tol_source: &str,
 ) {
     let src = format!("railwear at {} (self-convergence)", variants[0].1);
-    let runs: Vec<(&String, &String, Result<Run, String>)> =
-        variants.iter().map(|(id, l, s)| (id, l, campaign(s))).collect();
+    let runs: Vec<(&String, &String, Result<Run, String>)> = variants
+        .iter()
+        .map(|(id, l, s)| (id, l, cached(ctx, s)))
+        .collect();
     let fine = match &runs[0].2 {
         Ok(r) => r.distance_km,
         Err(e) => {
@@ -305,16 +344,20 @@ pub fn step_convergence(ctx: &Context) -> Comparison {
         }
         return c;
     }
-    let variants: Vec<(String, String, CampaignSpec)> = [0.05, 0.1, 0.2]
+    self_convergence(ctx, &mut c, &step_variants(), 0.05, REPRO);
+    c
+}
+
+/// The step-depth study's (row id, label, spec), the finest first.
+fn step_variants() -> Vec<(String, String, CampaignSpec)> {
+    [0.05, 0.1, 0.2]
         .iter()
         .map(|&d| {
             let mut s = spec(CURVED);
             s.wear.max_depth_per_step_mm = d;
-            (format!("depth_{d}"), label(d), s)
+            (format!("depth_{d}"), format!("{d} mm per step"), s)
         })
-        .collect();
-    self_convergence(&mut c, &variants, 0.05, REPRO);
-    c
+        .collect()
 }
 
 /// The curved line's distance to its re-profiling limit with FASTSIM grids 161 × 49, 81 × 25
@@ -328,7 +371,7 @@ pub fn grid_convergence(ctx: &Context) -> Comparison {
          patch's wear is distributed: the distance at which it ends. The finest grid is the \
          reference; the tolerance is the line's reproducibility rounded up to 5 %.",
     );
-    let grids = [[161, 49], [81, 25], [41, 13]];
+    let grids = GRIDS;
     let label = |g: [usize; 2]| format!("a {} × {} grid", g[0], g[1]);
     let id = |g: [usize; 2]| format!("grid_{}x{}", g[0], g[1]);
     if ctx.quick {
@@ -342,16 +385,27 @@ pub fn grid_convergence(ctx: &Context) -> Comparison {
         }
         return c;
     }
-    let variants: Vec<(String, String, CampaignSpec)> = grids
+    self_convergence(ctx, &mut c, &grid_variants(), 0.05, REPRO);
+    c
+}
+
+/// The FASTSIM grids of the grid study.
+const GRIDS: [[usize; 2]; 3] = [[161, 49], [81, 25], [41, 13]];
+
+/// The grid study's (row id, label, spec), the finest first.
+fn grid_variants() -> Vec<(String, String, CampaignSpec)> {
+    GRIDS
         .iter()
         .map(|&g| {
             let mut s = spec(CURVED);
             s.contact.fastsim_grid = g;
-            (id(g), label(g), s)
+            (
+                format!("grid_{}x{}", g[0], g[1]),
+                format!("a {} × {} grid", g[0], g[1]),
+                s,
+            )
         })
-        .collect();
-    self_convergence(&mut c, &variants, 0.05, REPRO);
-    c
+        .collect()
 }
 
 #[cfg(test)]
@@ -381,7 +435,8 @@ mod tests {
             ("same".to_string(), "the base again".to_string(), base),
             ("tenth".to_string(), "a tenth of the wear".to_string(), tenth),
         ];
-        self_convergence(&mut c, &variants, 0.05, "test");
+        let ctx = Context::new(std::path::Path::new("/nonexistent/reference"), false, false).unwrap();
+        self_convergence(&ctx, &mut c, &variants, 0.05, "test");
         let st: Vec<(&str, Status)> = c.rows.iter().map(|r| (r.id.as_str(), r.status)).collect();
         assert_eq!(
             st,

@@ -587,6 +587,7 @@ fn si_contact(p: &TablePatch, sgn: f64, y_mm: f64, e_mm: f64) -> ContactPoint {
     ContactPoint {
         rolling_radius_m: p.rolling_radius_mm * 1e-3,
         contact_angle_rad: p.contact_angle_rad,
+        axle_angle_rad: Some(p.axle_angle_rad),
         lateral_offset_m: (p.contact_y_track_mm - sgn * y_mm - e_mm) * 1e-3,
         wheel_transverse_curvature_per_m: p.wheel_curvature_per_mm * 1e3,
         rail_transverse_curvature_per_m: p.rail_curvature_per_mm * 1e3,
