@@ -16,7 +16,8 @@ pub enum BenchWhat {
     Fastsim,
     /// Bogie time simulation: 20 s at 52 m/s, full scale, SHE and FASTSIM 25×25.
     Simulate,
-    /// Wear campaigns: examples/paper-full-scale.json and examples/regional-100000km.json.
+    /// Wear campaigns: examples/paper-full-scale.json, examples/regional-100000km.json and the
+    /// first 40 updates of examples/curved-line-100000km.json, median of 3 runs each.
     Campaign,
     /// A wear.scale calibration beside one campaign of the same case (wall times, ratio).
     Calibration,

@@ -531,14 +531,14 @@ pub(super) fn run_in(
 }
 
 /// `railwear bench campaign`: wall time of examples/paper-full-scale.json,
-/// examples/regional-100000km.json and the first 20 updates of
-/// examples/curved-line-100000km.json (median of 3, 1 and 1 runs), steps and time per step.
+/// examples/regional-100000km.json and the first 40 updates of
+/// examples/curved-line-100000km.json (median of 3 runs each), steps and time per step.
 pub fn bench() -> Result<(), CliError> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
     for (name, reps, max_steps) in [
         ("paper-full-scale.json", 3, None),
-        ("regional-100000km.json", 1, None),
-        ("curved-line-100000km.json", 1, Some(20)),
+        ("regional-100000km.json", 3, None),
+        ("curved-line-100000km.json", 3, Some(40)),
     ] {
         let path = dir.join(name);
         let text = std::fs::read_to_string(&path).map_err(|e| CliError {
