@@ -66,7 +66,7 @@ paths:
       summary: The validation report (railwear against published data), as committed.
       description: >-
         docs/VALIDATION.md of the build, embedded in the binary: written by
-        `railwear validate --quick --out docs` and checked against a fresh run by
+        `railwear validate --out docs` and checked against a fresh run by
         tests/validate.rs. Its figures (SVG) sit beside it in the repository. Open without a
         token, like the dashboard.
       responses:

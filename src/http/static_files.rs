@@ -6,7 +6,7 @@
 //! - `GET /static/{file}` — its assets by flat name (`app.js`, `sweeps.js`, `style.css`, and the vendored
 //!   uPlot 1.6.32 files `uPlot.iife.min.js`, `uPlot.min.css`, `uPlot.LICENSE`); 404 otherwise.
 //! - `GET /validation` — the committed validation report (`docs/VALIDATION.md`,
-//!   written by `railwear validate --quick --out docs`) as `text/markdown`.
+//!   written by `railwear validate --out docs`) as `text/markdown`.
 
 use axum::Router;
 use axum::extract::Path;

@@ -300,8 +300,9 @@ impl Report {
         let _ = writeln!(
             s,
             "Written by `{}` from the repository root (reference data in `../shared/reference`); \
-             do not edit by hand. `tests/validate.rs` fails when a fresh run's pass/fail differs \
-             from this file's `validation.json`.\n",
+             do not edit by hand. `tests/validate.rs` runs `--quick` and fails when a row's \
+             pass/fail differs from this file's `validation.json` (the long rows excepted, which \
+             `--quick` lists as not run).\n",
             self.command(out)
         );
         let _ = writeln!(
