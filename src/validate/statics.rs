@@ -20,7 +20,7 @@ pub fn two_point() -> Comparison {
     let (q, y, d2) = (80e3, 30e3, 70f64.to_radians());
     let hand_n2 = y / d2.sin();
     let hand_n1 = q - hand_n2 * d2.cos();
-    let src = "hand statics: N2 = Y/sin δ2, N1 = Q − N2·cos δ2 (README, Validation figures)";
+    let src = "hand statics: N2 = Y/sin δ2, N1 = Q − N2·cos δ2 (docs/analyses.md, Validation figures)";
     match two_point_split(q, y, d2) {
         Err(e) => c.row(
             "error",

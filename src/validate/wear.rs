@@ -15,10 +15,10 @@ const REGIONAL: &str = include_str!("../../examples/regional-100000km.json");
 const CURVED: &str = include_str!("../../examples/curved-line-100000km.json");
 
 /// Service experience of tread wear, mm per 100 000 km on mostly straight lines, as README.md
-/// quotes it (section "Validation figures").
+/// quotes it (section "How sure a figure is").
 pub const SERVICE_TREAD_MM_PER_100000_KM: (f64, f64) = (0.3, 0.6);
 const SERVICE_SRC: &str =
-    "service experience on mostly straight lines, as quoted in README.md (Validation figures)";
+    "service experience on mostly straight lines, as quoted in README.md (How sure a figure is)";
 
 /// One campaign's history: (distance km, max depth left mm, max depth right mm) per step, the
 /// end status and the limit crossed, if any.
@@ -32,9 +32,14 @@ pub struct Run {
     pub limit: bool,
 }
 
+/// A spec's key in the run cache: its JSON text.
+fn key(spec: &CampaignSpec) -> String {
+    serde_json::to_string(spec).expect("a spec serialises")
+}
+
 /// `spec`'s run from `ctx`'s cache, or run now (and kept).
 pub fn cached(ctx: &Context, spec: &CampaignSpec) -> Result<Run, String> {
-    let key = serde_json::to_string(spec).expect("a spec serialises");
+    let key = key(spec);
     if let Some(r) = ctx.runs.lock().expect("the cache lock").get(&key) {
         return r.clone();
     }
@@ -51,7 +56,7 @@ fn long_specs() -> Vec<CampaignSpec> {
     all.extend(LAWS.iter().map(|&(law, _)| law_spec(CURVED, law)));
     all.extend(LAWS.iter().map(|&(law, _)| law_spec(REGIONAL, law)));
     let mut seen = std::collections::HashSet::new();
-    all.retain(|s| seen.insert(serde_json::to_string(s).expect("a spec serialises")));
+    all.retain(|s| seen.insert(key(s)));
     all
 }
 
@@ -60,10 +65,8 @@ fn long_specs() -> Vec<CampaignSpec> {
 /// depend on the threads it runs on).
 pub fn prefetch(ctx: &Context) {
     use rayon::prelude::*;
-    let runs: Vec<(String, Result<Run, String>)> = long_specs()
-        .par_iter()
-        .map(|s| (serde_json::to_string(s).expect("a spec serialises"), campaign(s)))
-        .collect();
+    let runs: Vec<(String, Result<Run, String>)> =
+        long_specs().par_iter().map(|s| (key(s), campaign(s))).collect();
     ctx.runs.lock().expect("the cache lock").extend(runs);
 }
 
@@ -319,7 +322,7 @@ pub fn self_convergence(
     });
 }
 
-const REPRO: &str = "README: the curved line is reproducible to ±4 %";
+const REPRO: &str = "docs/campaigns.md: the curved line is reproducible to ±4 %";
 
 /// The curved line's distance to its re-profiling limit at step depths 0.05, 0.1 (shipped) and
 /// 0.2 mm: each within 5 % of the finest.
@@ -330,7 +333,7 @@ pub fn step_convergence(ctx: &Context) -> Comparison {
         "`examples/curved-line-100000km.json` (dry, runs to its qR limit) with \
          `wear.max_depth_per_step_mm` 0.05, 0.1 (shipped) and 0.2: the distance at which it \
          ends. The finest step is the reference; the tolerance is the line's reproducibility \
-         (README: ±4 % between codes that differ only in rounding), rounded up to 5 %.",
+         (docs/campaigns.md: ±4 % between codes that differ only in rounding), rounded up to 5 %.",
     );
     let label = |d: f64| format!("{d} mm per step");
     if ctx.quick {
