@@ -87,30 +87,36 @@ impl std::fmt::Display for Num {
 
 /// Check that `value` is finite and inside `[min, max]`; the error names `field` and the unit,
 /// with the numbers written by [`Num`].
+#[inline]
 pub fn check_range(field: &str, value: f64, min: f64, max: f64, unit: &str) -> Result<f64, FieldError> {
+    if value.is_finite() && !(value < min || value > max) {
+        Ok(value)
+    } else {
+        Err(range_error(field, value, min, max, unit))
+    }
+}
+
+/// The error of [`check_range`], out of its hot path.
+#[cold]
+#[inline(never)]
+fn range_error(field: &str, value: f64, min: f64, max: f64, unit: &str) -> FieldError {
     if !value.is_finite() {
-        return Err(FieldError::new(
-            field,
-            format!("must be a finite number, got {}", Num(value)),
-        ));
+        return FieldError::new(field, format!("must be a finite number, got {}", Num(value)));
     }
-    if value < min || value > max {
-        let unit = if unit.is_empty() {
-            String::new()
-        } else {
-            format!(" {unit}")
-        };
-        return Err(FieldError::new(
-            field,
-            format!(
-                "must be between {} and {}{unit}, got {}",
-                Num(min),
-                Num(max),
-                Num(value)
-            ),
-        ));
-    }
-    Ok(value)
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    FieldError::new(
+        field,
+        format!(
+            "must be between {} and {}{unit}, got {}",
+            Num(min),
+            Num(max),
+            Num(value)
+        ),
+    )
 }
 
 #[cfg(test)]

@@ -33,6 +33,68 @@ pub trait CreepModel {
     fn name(&self) -> &'static str;
     /// Forces for one contact; errors name the field at fault.
     fn forces(&mut self, input: &FastsimInput) -> Result<CreepForces, FieldError>;
+
+    /// The part of the law that does not depend on the creepages of `input`'s patch (its
+    /// semi-axes, load, μ, G, ν), for [`CreepModel::forces_prepared`] at many creepages of one
+    /// patch (the free-spin iteration varies ξ alone). `None`: the law keeps nothing, and
+    /// `forces_prepared` is `forces`.
+    fn prepare(&self, input: &FastsimInput) -> Result<Option<LinearPatch>, FieldError> {
+        let _ = input;
+        Ok(None)
+    }
+
+    /// [`CreepModel::forces`] for `input` on the patch `prepared` was made from (same semi-axes,
+    /// load, μ, G, ν): the same forces, bit for bit.
+    fn forces_prepared(
+        &mut self,
+        input: &FastsimInput,
+        prepared: Option<&LinearPatch>,
+    ) -> Result<CreepForces, FieldError> {
+        let _ = prepared;
+        self.forces(input)
+    }
+}
+
+/// Kalker's linear creep coefficients of one patch (Kalker 1990, table E.3), with c = √(ab):
+/// f11 = G c² C11, f22 = G c² C22 (N), f23 = G c³ C23 (N·m), f33 = G c⁴ C33 (N·m²).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LinearPatch {
+    /// Longitudinal coefficient, N.
+    pub f11: f64,
+    /// Lateral coefficient, N.
+    pub f22: f64,
+    /// Lateral–spin coefficient, N·m.
+    pub f23: f64,
+    /// Spin coefficient, N·m².
+    pub f33: f64,
+    /// Kalker's C11 itself, dimensionless (f11 / (G·a·b)).
+    pub c11: f64,
+}
+
+impl LinearPatch {
+    /// The coefficients of `input`'s patch, after checking every field of it.
+    pub fn new(input: &FastsimInput) -> Result<Self, FieldError> {
+        input.validate()?;
+        let k = kalker::coefficients(input.a / input.b, input.nu)?;
+        let c = (input.a * input.b).sqrt();
+        let g = input.g_mod;
+        Ok(LinearPatch {
+            f11: g * c * c * k.c11,
+            f22: g * c * c * k.c22,
+            f23: g * c.powi(3) * k.c23,
+            f33: g * c.powi(4) * k.c33,
+            c11: k.c11,
+        })
+    }
+
+    /// The linear forces (Fx, Fy, Mz) at creepages ξ, η and spin φ (1/m).
+    pub fn forces(&self, xi: f64, eta: f64, phi: f64) -> (f64, f64, f64) {
+        (
+            -self.f11 * xi,
+            -self.f22 * eta - self.f23 * phi,
+            self.f23 * eta - self.f33 * phi,
+        )
+    }
 }
 
 /// Kalker's linear theory (Kalker 1967/1990, table E.3 coefficients):
@@ -42,14 +104,22 @@ pub struct KalkerLinear;
 
 /// The linear forces (fx, fy, mz) of [`KalkerLinear`].
 pub fn linear_forces(input: &FastsimInput) -> Result<(f64, f64, f64), FieldError> {
-    input.validate()?;
-    let k = kalker::coefficients(input.a / input.b, input.nu)?;
-    let c = (input.a * input.b).sqrt();
-    let g = input.g_mod;
-    let fx = -g * c * c * k.c11 * input.xi;
-    let fy = -g * c * c * k.c22 * input.eta - g * c.powi(3) * k.c23 * input.phi;
-    let mz = g * c.powi(3) * k.c23 * input.eta - g * c.powi(4) * k.c33 * input.phi;
-    Ok((fx, fy, mz))
+    Ok(LinearPatch::new(input)?.forces(input.xi, input.eta, input.phi))
+}
+
+/// The linear forces of `input` from its prepared patch, or from scratch without one.
+fn linear_forces_prepared(
+    input: &FastsimInput,
+    prepared: Option<&LinearPatch>,
+) -> Result<(f64, f64, f64), FieldError> {
+    match prepared {
+        Some(l) => {
+            // η and φ were checked with the patch; ξ is what changes.
+            crate::error::check_range("xi", input.xi, -10.0, 10.0, "")?;
+            Ok(l.forces(input.xi, input.eta, input.phi))
+        }
+        None => linear_forces(input),
+    }
 }
 
 impl CreepModel for KalkerLinear {
@@ -57,7 +127,17 @@ impl CreepModel for KalkerLinear {
         "linear"
     }
     fn forces(&mut self, input: &FastsimInput) -> Result<CreepForces, FieldError> {
-        let (fx, fy, mz) = linear_forces(input)?;
+        self.forces_prepared(input, None)
+    }
+    fn prepare(&self, input: &FastsimInput) -> Result<Option<LinearPatch>, FieldError> {
+        LinearPatch::new(input).map(Some)
+    }
+    fn forces_prepared(
+        &mut self,
+        input: &FastsimInput,
+        prepared: Option<&LinearPatch>,
+    ) -> Result<CreepForces, FieldError> {
+        let (fx, fy, mz) = linear_forces_prepared(input, prepared)?;
         Ok(CreepForces {
             fx_n: fx,
             fy_n: fy,
@@ -80,7 +160,17 @@ impl CreepModel for ShenHedrickElkins {
         "she"
     }
     fn forces(&mut self, input: &FastsimInput) -> Result<CreepForces, FieldError> {
-        let (fx, fy, mz) = linear_forces(input)?;
+        self.forces_prepared(input, None)
+    }
+    fn prepare(&self, input: &FastsimInput) -> Result<Option<LinearPatch>, FieldError> {
+        LinearPatch::new(input).map(Some)
+    }
+    fn forces_prepared(
+        &mut self,
+        input: &FastsimInput,
+        prepared: Option<&LinearPatch>,
+    ) -> Result<CreepForces, FieldError> {
+        let (fx, fy, mz) = linear_forces_prepared(input, prepared)?;
         let beta = fx.hypot(fy);
         let mun = input.mu * input.normal;
         let scale = if beta <= 0.0 {

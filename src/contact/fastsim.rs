@@ -162,9 +162,7 @@ impl FastsimInput {
                 format!("must be in [0, 0.5), got {}", self.nu),
             ));
         }
-        crate::error::check_range("xi", self.xi, -10.0, 10.0, "")?;
-        crate::error::check_range("eta", self.eta, -10.0, 10.0, "")?;
-        crate::error::check_range("spin_per_mm", self.phi * 1e-3, -10.0, 10.0, "1/mm")?;
+        self.validate_creepages()?;
         let r = self.a / self.b;
         if !(1e-3..=1e3).contains(&r) {
             return Err(FieldError::new(
@@ -172,6 +170,15 @@ impl FastsimInput {
                 format!("a/b = {r} is outside 0.001…1000"),
             ));
         }
+        Ok(())
+    }
+
+    /// Validate the creepages alone (ξ, η within ±10, spin within ±10 /mm): what changes
+    /// between calls on one prepared patch ([`crate::contact::creep::LinearPatch`]).
+    pub fn validate_creepages(&self) -> Result<(), FieldError> {
+        crate::error::check_range("xi", self.xi, -10.0, 10.0, "")?;
+        crate::error::check_range("eta", self.eta, -10.0, 10.0, "")?;
+        crate::error::check_range("spin_per_mm", self.phi * 1e-3, -10.0, 10.0, "1/mm")?;
         Ok(())
     }
 

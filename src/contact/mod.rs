@@ -36,7 +36,7 @@ pub mod lubrication;
 pub mod strips;
 
 pub use creep::{
-    CreepForces, CreepModel, FastsimModel, KalkerLinear, Polach, PolachParams, ShenHedrickElkins,
+    CreepForces, CreepModel, FastsimModel, KalkerLinear, LinearPatch, Polach, PolachParams, ShenHedrickElkins,
 };
 pub use fastsim::{CellField, Fastsim, FastsimInput, FastsimResult, Grid, TractionBound};
 pub use hertz::{Curvatures, Hertz};

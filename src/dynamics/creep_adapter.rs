@@ -7,11 +7,11 @@ use std::cell::{Cell, RefCell};
 
 use serde::{Deserialize, Serialize};
 
-use super::interface::{CreepError, CreepForceLaw, CreepForces, CreepInput};
+use super::interface::{CreepError, CreepForceLaw, CreepForces, CreepInput, PreparedCreep};
 use super::params::VehicleParams;
 use crate::FieldError;
 use crate::contact::creep::{
-    CreepModel, FastsimModel, KalkerLinear, Polach, PolachParams, ShenHedrickElkins,
+    CreepModel, FastsimModel, KalkerLinear, LinearPatch, Polach, PolachParams, ShenHedrickElkins,
 };
 use crate::contact::fastsim::{FastsimInput, Grid, TractionBound};
 use crate::contact::hertz::{Curvatures, Hertz, HertzShape};
@@ -45,6 +45,27 @@ impl CreepModel for AnyCreepModel {
             AnyCreepModel::She(m) => m.forces(input),
             AnyCreepModel::Polach(m) => m.forces(input),
             AnyCreepModel::Fastsim(m) => m.forces(input),
+        }
+    }
+    fn prepare(&self, input: &FastsimInput) -> Result<Option<LinearPatch>, FieldError> {
+        match self {
+            AnyCreepModel::Linear(m) => m.prepare(input),
+            AnyCreepModel::She(m) => m.prepare(input),
+            AnyCreepModel::Polach(m) => m.prepare(input),
+            AnyCreepModel::Fastsim(m) => m.prepare(input),
+        }
+    }
+    #[inline]
+    fn forces_prepared(
+        &mut self,
+        input: &FastsimInput,
+        prepared: Option<&LinearPatch>,
+    ) -> Result<crate::contact::CreepForces, FieldError> {
+        match self {
+            AnyCreepModel::Linear(m) => m.forces_prepared(input, prepared),
+            AnyCreepModel::She(m) => m.forces_prepared(input, prepared),
+            AnyCreepModel::Polach(m) => m.forces_prepared(input, prepared),
+            AnyCreepModel::Fastsim(m) => m.forces_prepared(input, prepared),
         }
     }
 }
@@ -244,8 +265,9 @@ impl<M: CreepModel> ContactCreep<M> {
     }
 }
 
-impl<M: CreepModel> CreepForceLaw for ContactCreep<M> {
-    fn creep_forces(&self, i: &CreepInput) -> Result<CreepForces, CreepError> {
+impl<M: CreepModel> ContactCreep<M> {
+    /// The checks of every call: a finite load and a positive μ.
+    fn check(i: &CreepInput) -> Result<(), CreepError> {
         if !(i.normal_load_n.is_finite()) {
             return Err(CreepError(format!(
                 "normal load {} N is not finite",
@@ -258,6 +280,13 @@ impl<M: CreepModel> CreepForceLaw for ContactCreep<M> {
                 i.friction_coefficient
             )));
         }
+        Ok(())
+    }
+}
+
+impl<M: CreepModel> CreepForceLaw for ContactCreep<M> {
+    fn creep_forces(&self, i: &CreepInput) -> Result<CreepForces, CreepError> {
+        Self::check(i)?;
         if i.normal_load_n <= 0.0 {
             // Wheel lift: no contact, no creep force.
             return Ok(CreepForces::default());
@@ -266,6 +295,48 @@ impl<M: CreepModel> CreepForceLaw for ContactCreep<M> {
         self.model
             .borrow_mut()
             .forces(&fi)
+            .map_err(|e| CreepError(e.to_string()))
+    }
+
+    /// The Hertz patch and the model's linear coefficients once per patch.
+    fn prepare(&self, i: &CreepInput) -> Result<PreparedCreep, CreepError> {
+        Self::check(i)?;
+        if i.normal_load_n <= 0.0 {
+            return Ok(PreparedCreep::unloaded(i));
+        }
+        let fi = self.input(i)?;
+        let linear = self
+            .model
+            .borrow()
+            .prepare(&fi)
+            .map_err(|e| CreepError(e.to_string()))?;
+        Ok(PreparedCreep {
+            input: *i,
+            semi_axes_m: Some((fi.a, fi.b)),
+            linear,
+        })
+    }
+
+    fn creep_forces_prepared(&self, p: &PreparedCreep, xi: f64) -> Result<CreepForces, CreepError> {
+        let Some((a, b)) = p.semi_axes_m else {
+            return Ok(CreepForces::default());
+        };
+        let i = &p.input;
+        let fi = FastsimInput {
+            a,
+            b,
+            normal: i.normal_load_n,
+            mu: i.friction_coefficient,
+            g_mod: self.shear_modulus_pa,
+            nu: self.poisson_ratio,
+            xi,
+            eta: i.eta,
+            phi: i.phi_per_m,
+            bound: self.bound,
+        };
+        self.model
+            .borrow_mut()
+            .forces_prepared(&fi, p.linear.as_ref())
             .map_err(|e| CreepError(e.to_string()))
     }
 }
@@ -350,6 +421,36 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// A prepared patch gives every law's forces at any ξ bit for bit as the whole call does
+    /// (the free-spin iteration relies on it: its outputs must not depend on the path), and an
+    /// unloaded patch none; a ξ out of range is still refused, naming it.
+    #[test]
+    fn a_prepared_patch_gives_the_same_forces_bit_for_bit() {
+        let p = VehicleParams::full_scale();
+        for law in [
+            CreepLaw::Linear,
+            CreepLaw::She,
+            CreepLaw::Polach,
+            CreepLaw::Fastsim,
+        ] {
+            let adapter = ContactCreep::new(law.model(30.0).unwrap(), &p).unwrap();
+            let base = input(p.wheel_load_n(), 1e-3, -2e-3, 0.4);
+            let prepared = adapter.prepare(&base).unwrap();
+            for xi in [-0.02, -1e-3, 0.0, 3e-4, 5e-3, 0.05] {
+                let whole = adapter.creep_forces(&CreepInput { xi, ..base }).unwrap();
+                let part = adapter.creep_forces_prepared(&prepared, xi).unwrap();
+                assert_eq!(whole, part, "{law:?} at ξ = {xi}");
+            }
+            let e = adapter.creep_forces_prepared(&prepared, 20.0).unwrap_err();
+            assert!(e.0.contains("xi"), "{law:?}: {e}");
+            let lifted = adapter.prepare(&input(0.0, 1e-3, 0.0, 0.0)).unwrap();
+            assert_eq!(
+                adapter.creep_forces_prepared(&lifted, 1e-3).unwrap(),
+                CreepForces::default()
+            );
         }
     }
 

@@ -378,6 +378,28 @@ pub struct CreepInput {
 
 pub use crate::contact::CreepForces;
 
+/// A patch made ready for a creep law ([`CreepForceLaw::prepare`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PreparedCreep {
+    /// The input it was made from (its ξ is replaced at each evaluation).
+    pub input: CreepInput,
+    /// The law's Hertz semi-axes (a, b), m, where it computed them.
+    pub semi_axes_m: Option<(f64, f64)>,
+    /// The law's linear coefficients of the patch, where it has them.
+    pub linear: Option<crate::contact::LinearPatch>,
+}
+
+impl PreparedCreep {
+    /// The input alone, nothing computed.
+    pub fn unloaded(input: &CreepInput) -> Self {
+        PreparedCreep {
+            input: *input,
+            semi_axes_m: None,
+            linear: None,
+        }
+    }
+}
+
 /// Error from a creep law (e.g. a degenerate Hertz patch in an adapter).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("creep law: {0}")]
@@ -394,6 +416,19 @@ pub struct CreepError(pub String);
 pub trait CreepForceLaw {
     /// Creep forces for `input`.
     fn creep_forces(&self, input: &CreepInput) -> Result<CreepForces, CreepError>;
+
+    /// What of `input` does not depend on its longitudinal creepage ξ, for
+    /// [`CreepForceLaw::creep_forces_prepared`]: the free-spin iteration evaluates one patch
+    /// (load, curvatures, η, φ, μ) at several ξ. The default keeps the input alone.
+    fn prepare(&self, input: &CreepInput) -> Result<PreparedCreep, CreepError> {
+        Ok(PreparedCreep::unloaded(input))
+    }
+
+    /// [`CreepForceLaw::creep_forces`] of the prepared patch at creepage `xi`: the same forces
+    /// as for its input with ξ = `xi`, bit for bit.
+    fn creep_forces_prepared(&self, prepared: &PreparedCreep, xi: f64) -> Result<CreepForces, CreepError> {
+        self.creep_forces(&CreepInput { xi, ..prepared.input })
+    }
 
     /// Partial derivatives of (Fx, Fy, Mz) with respect to (ξ, η, φ, N) at `input`, as rows
     /// `[dF/dξ, dF/dη, dF/dφ, dF/dN]` for F = Fx, Fy, Mz. The default uses central differences;

@@ -94,8 +94,8 @@ pub mod wheel;
 pub use excitation::{IrregularitySpec, SpeedProgram, TrackIrregularity};
 pub use interface::{
     ConicalProfile, ContactGeometryError, ContactPoint, ContactSet, CreepError, CreepForceLaw, CreepForces,
-    CreepInput, KalkerCoefficients, LinearCreep, MAX_CONTACTS, SaturatedCreep, WheelRailGeometry, WheelSide,
-    circular_hertz_radius,
+    CreepInput, KalkerCoefficients, LinearCreep, MAX_CONTACTS, PreparedCreep, SaturatedCreep,
+    WheelRailGeometry, WheelSide, circular_hertz_radius,
 };
 pub use model::{
     BOGIE_STATES, Configuration, Model, ModelAtSpeed, Track, WHEELSET_STATES, WheelContact, WheelsetSupport,
@@ -290,5 +290,11 @@ impl<T: CreepForceLaw + ?Sized> CreepForceLaw for &T {
     }
     fn jacobian(&self, input: &CreepInput) -> Result<[[f64; 4]; 3], CreepError> {
         (**self).jacobian(input)
+    }
+    fn prepare(&self, input: &CreepInput) -> Result<PreparedCreep, CreepError> {
+        (**self).prepare(input)
+    }
+    fn creep_forces_prepared(&self, prepared: &PreparedCreep, xi: f64) -> Result<CreepForces, CreepError> {
+        (**self).creep_forces_prepared(prepared, xi)
     }
 }

@@ -10,11 +10,12 @@ use super::DynamicsError;
 use super::excitation::{IrregularitySpec, SpeedProgram, TrackIrregularity};
 use super::free_spin::{self, SpinTorque};
 use super::interface::MAX_CONTACTS;
-use super::interface::{ContactSet, CreepForceLaw, WheelRailGeometry, WheelSide};
+use super::interface::{ContactSet, CreepForceLaw, CreepForces, WheelRailGeometry, WheelSide};
 use super::ode::OdeSystem;
 use super::params::VehicleParams;
 use super::wheel::{
-    FrictionRatios, PatchContact, WheelLoads as WheelLoadsOut, WheelState, patch_constants, wheel_loads_with,
+    FrictionRatios, PatchContact, WheelLoads as WheelLoadsOut, WheelNormal, WheelState, patch_constants,
+    wheel_loads_with,
 };
 use crate::FieldError;
 use crate::contact::{FlangeLubrication, PatchFriction};
@@ -411,25 +412,70 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
             0.0
         };
         let slope_start = if secant < 0.0 { secant } else { slope_lin };
+        // With the ratios fixed, the normal loads and the patches' Hertz solutions are the same
+        // at every r_e: solved once, and the iteration re-evaluates the creep forces alone.
+        let normals = [
+            WheelNormal::new(
+                &sets[0],
+                &pre[0],
+                &state(1.0, ql, r1, false),
+                &self.creep,
+                &mu_fixed[0],
+            )?,
+            WheelNormal::new(
+                &sets[1],
+                &pre[1],
+                &state(-1.0, qr, r1, false),
+                &self.creep,
+                &mu_fixed[1],
+            )?,
+        ];
+        let mut forces = [[CreepForces::default(); MAX_CONTACTS]; 2];
+        let at =
+            |r: f64, forces: &mut [[CreepForces; MAX_CONTACTS]; 2]| -> Result<SpinTorque, DynamicsError> {
+                let [fl, fr] = forces;
+                let (tl, ll) = normals[0].forces(&sets[0], &state(1.0, ql, r, false), &self.creep, fl)?;
+                let (tr, lr) = normals[1].forces(&sets[1], &state(-1.0, qr, r, false), &self.creep, fr)?;
+                Ok(SpinTorque {
+                    torque_nm: tl + tr,
+                    largest_nm: ll.max(lr),
+                    slope_n: 0.0,
+                })
+            };
         let mut first = true;
-        let mut w = w1;
         let spin = free_spin::solve(r0, r1, |r| {
-            let mut m = mu_fixed;
-            w = both(r, &mut m, false, None)?;
-            let slope_n = if first { slope_start } else { 0.0 };
+            let mut t = at(r, &mut forces)?;
+            if first {
+                t.slope_n = slope_start;
+            }
             first = false;
-            Ok::<_, DynamicsError>(SpinTorque {
-                torque_nm: torque(&w),
-                largest_nm: w[0].largest_patch_torque_nm.max(w[1].largest_patch_torque_nm),
-                slope_n,
-            })
+            Ok::<_, DynamicsError>(t)
         })?;
         let r_e = spin.radius_m;
+        at(r_e, &mut forces)?;
         let mut recs: Option<[Vec<PatchContact>; 2]> = record.as_ref().map(|_| [Vec::new(), Vec::new()]);
-        if recs.is_some() {
-            let mut m = mu_fixed;
-            w = both(r_e, &mut m, false, recs.as_mut())?;
-        }
+        let (rl, rr) = match recs.as_mut() {
+            Some([a, b]) => (Some(a), Some(b)),
+            None => (None, None),
+        };
+        let w = [
+            normals[0].loads(
+                &sets[0],
+                &pre[0],
+                &state(1.0, ql, r_e, false),
+                e_star,
+                &forces[0],
+                rl,
+            ),
+            normals[1].loads(
+                &sets[1],
+                &pre[1],
+                &state(-1.0, qr, r_e, false),
+                e_star,
+                &forces[1],
+                rr,
+            ),
+        ];
         let (mut fx_sum, mut fy_sum, mut mz) = (0.0, 0.0, 0.0);
         for (k, (side, q)) in [(WheelSide::Left, ql), (WheelSide::Right, qr)]
             .into_iter()

@@ -26,7 +26,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::DynamicsError;
-use super::interface::{ContactPoint, ContactSet, CreepForceLaw, CreepForces, CreepInput, MAX_CONTACTS};
+use super::interface::{
+    ContactPoint, ContactSet, CreepForceLaw, CreepForces, CreepInput, MAX_CONTACTS, PreparedCreep,
+};
 use crate::FieldError;
 use crate::contact::PatchFriction;
 use crate::contact::hertz::HertzShape;
@@ -257,7 +259,7 @@ pub(crate) fn patch_constants(
 pub(crate) struct PatchConstants([Pre; MAX_CONTACTS]);
 
 /// [`wheel_loads`] with the set's constants `pre` from [`patch_constants`] (same set, `kr` and
-/// E*): a wheelset's free-spin iteration evaluates one set three times.
+/// E*).
 pub(crate) fn wheel_loads_with<C: CreepForceLaw>(
     set: &ContactSet,
     pre: &PatchConstants,
@@ -265,118 +267,218 @@ pub(crate) fn wheel_loads_with<C: CreepForceLaw>(
     e_star: f64,
     creep: &C,
     ratios: Option<&mut FrictionRatios>,
-    mut record: Option<&mut Vec<PatchContact>>,
+    record: Option<&mut Vec<PatchContact>>,
 ) -> Result<WheelLoads, DynamicsError> {
-    let pts = set.as_slice();
-    let n = pts.len();
+    let n = set.as_slice().len();
     if n == 0 {
         return Ok(WheelLoads::default());
     }
-    let shape = HertzShape::get();
-    let (v, kr, sgn) = (st.speed_m_s, st.roller_curvature_per_m, st.sgn);
-    let pre = &pre.0;
-    let mut w = [0.0; MAX_CONTACTS];
-    let mut normal = [0.0; MAX_CONTACTS];
     let mut forces = [CreepForces::default(); MAX_CONTACTS];
-    let mut inputs = [CreepInput::default(); MAX_CONTACTS];
-    let mut z = 0.0;
     let (passes, mut mu_in) = match &ratios {
         Some(r) => (1, **r),
         None => (2, [0.0; MAX_CONTACTS]),
     };
-    for pass in 0..passes {
+    let mut normal = WheelNormal::new(set, pre, st, creep, &mu_in)?;
+    normal.forces(set, st, creep, &mut forces)?;
+    for _ in 1..passes {
+        mu_in = normal.ratios(&forces);
+        normal = WheelNormal::new(set, pre, st, creep, &mu_in)?;
+        normal.forces(set, st, creep, &mut forces)?;
+    }
+    if let Some(r) = ratios {
+        *r = normal.ratios(&forces);
+    }
+    Ok(normal.loads(set, pre, st, e_star, &forces, record))
+}
+
+/// The longitudinal creepage ξ = 1 − r/r_e − s·l·(ψ̇ + Vκ)/V of a patch on rolling radius `r`
+/// (m) at lateral distance `l` (m) from the wheelset centre, r_e = `st.r0_m`.
+fn longitudinal_creepage(st: &WheelState, r: f64, l: f64) -> f64 {
+    1.0 - r / st.r0_m - st.sgn * l * st.yaw_rate_rad_s / st.speed_m_s
+}
+
+/// One wheel's normal contact for given friction ratios (its approach and patch loads) with its
+/// patches prepared for the creep law: all that stays while only the spin's rolling radius
+/// r_e moves, so that the free-spin iteration re-evaluates the creep forces alone
+/// ([`WheelNormal::forces`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WheelNormal {
+    /// Vertical approach z, m.
+    approach_m: f64,
+    /// Normal load of each patch, N.
+    normal: [f64; MAX_CONTACTS],
+    /// Each patch's creep input (ξ at the state's r_e) prepared by the law.
+    prep: [PreparedCreep; MAX_CONTACTS],
+}
+
+impl WheelNormal {
+    /// The normal loads of `set` under the wheel's load with friction's vertical part from the
+    /// ratios F_y/N `mu_in`, and the patches prepared.
+    pub(crate) fn new<C: CreepForceLaw>(
+        set: &ContactSet,
+        pre: &PatchConstants,
+        st: &WheelState,
+        creep: &C,
+        mu_in: &FrictionRatios,
+    ) -> Result<Self, DynamicsError> {
+        let pts = set.as_slice();
+        let n = pts.len();
+        let (kr, sgn) = (st.roller_curvature_per_m, st.sgn);
+        let pre = &pre.0;
+        let mut w = [0.0; MAX_CONTACTS];
         for i in 0..n {
-            if pass > 0 {
-                mu_in[i] = if normal[i] > 0.0 {
-                    forces[i].fy_n / normal[i]
-                } else {
-                    0.0
-                };
-            }
             w[i] = (pre[i].cs + sgn * mu_in[i] * pre[i].sn).max(MIN_VERTICAL_WEIGHT * pre[i].cs);
         }
-        z = solve_normal(pts, &pre[..n], &w[..n], st.vertical_load_n, &mut normal)?;
+        let mut normal = [0.0; MAX_CONTACTS];
+        let approach_m = if n == 0 {
+            0.0
+        } else {
+            solve_normal(pts, &pre[..n], &w[..n], st.vertical_load_n, &mut normal)?
+        };
+        let mut prep = [PreparedCreep::default(); MAX_CONTACTS];
         for i in 0..n {
             let c = &pts[i];
             let p = &pre[i];
             let r = c.rolling_radius_m;
             let l = st.l0_m + c.lateral_offset_m;
-            inputs[i] = CreepInput {
+            let input = CreepInput {
                 normal_load_n: normal[i],
-                xi: 1.0 - r / st.r0_m - sgn * l * st.yaw_rate_rad_s / v,
+                xi: longitudinal_creepage(st, r, l),
                 eta: st.lateral_slip / p.cs,
-                phi_per_m: st.yaw_rate_rad_s * p.cs / v - sgn * p.spin_sn * (1.0 / r + kr),
+                phi_per_m: st.yaw_rate_rad_s * p.cs / st.speed_m_s - sgn * p.spin_sn * (1.0 / r + kr),
                 longitudinal_curvature_sum_per_m: p.a2,
                 transverse_curvature_sum_per_m: p.b2,
-                speed_m_s: v,
+                speed_m_s: st.speed_m_s,
                 friction_coefficient: st.friction.at(c.contact_angle_rad),
             };
-            forces[i] = if normal[i] > 0.0 {
-                creep.creep_forces(&inputs[i])?
+            prep[i] = if normal[i] > 0.0 {
+                creep.prepare(&input)?
+            } else {
+                PreparedCreep::unloaded(&input)
+            };
+        }
+        Ok(WheelNormal {
+            approach_m,
+            normal,
+            prep,
+        })
+    }
+
+    /// The creep forces of the patches with the wheelset spinning at V/`st.r0_m` (the rest of
+    /// `st` as in [`WheelNormal::new`]) into `out`; returns the torque about the axle Σ Fx·r and
+    /// the largest patch torque |Fx·r|, N·m.
+    pub(crate) fn forces<C: CreepForceLaw>(
+        &self,
+        set: &ContactSet,
+        st: &WheelState,
+        creep: &C,
+        out: &mut [CreepForces; MAX_CONTACTS],
+    ) -> Result<(f64, f64), DynamicsError> {
+        let (mut torque, mut largest) = (0.0, 0.0_f64);
+        for (i, c) in set.as_slice().iter().enumerate() {
+            let r = c.rolling_radius_m;
+            out[i] = if self.normal[i] > 0.0 {
+                let xi = longitudinal_creepage(st, r, st.l0_m + c.lateral_offset_m);
+                creep.creep_forces_prepared(&self.prep[i], xi)?
             } else {
                 CreepForces::default()
             };
+            torque += out[i].fx_n * r;
+            largest = largest.max((out[i].fx_n * r).abs());
         }
+        Ok((torque, largest))
     }
-    if let Some(r) = ratios {
-        for i in 0..MAX_CONTACTS {
-            r[i] = if i < n && normal[i] > 0.0 {
-                forces[i].fy_n / normal[i]
+
+    /// The friction ratios F_y/N of `forces` (0 where a patch carries nothing).
+    fn ratios(&self, forces: &[CreepForces; MAX_CONTACTS]) -> FrictionRatios {
+        std::array::from_fn(|i| {
+            if self.normal[i] > 0.0 {
+                forces[i].fy_n / self.normal[i]
             } else {
                 0.0
-            };
-        }
+            }
+        })
     }
-    let mut out = WheelLoads {
-        approach_m: z,
-        ..Default::default()
-    };
-    let psr = st.yaw_rad;
-    for i in 0..n {
-        let c = &pts[i];
-        let p = &pre[i];
-        let (nn, f) = (normal[i], forces[i]);
-        let r = c.rolling_radius_m;
-        let l = st.l0_m + c.lateral_offset_m;
-        let tn = p.sn / p.cs;
-        // Longitudinal contact position on the wheel of a yawed wheelset (0 on a straight
-        // rail only for δ = 0) and inclination β of the normal about the lateral axis.
-        let xc = sgn * r * psr * (l * kr + tn) / (1.0 + r * kr);
-        let beta = sgn * psr * kr * (r * tn - l) / (1.0 + r * kr);
-        let fxl = f.fx_n + nn * p.cs * beta;
-        let fyl = f.fy_n * p.cs - sgn * nn * p.sn;
-        out.fx_n += fxl;
-        out.fy_n += fyl;
-        out.mz_nm += xc * fyl - sgn * l * fxl + f.mz_nm * p.cs;
-        out.fz_n += nn * p.cs + sgn * f.fy_n * p.sn;
-        out.spin_torque_nm += f.fx_n * r;
-        out.largest_patch_torque_nm = out.largest_patch_torque_nm.max((f.fx_n * r).abs());
-        if nn > 0.0 && st.spin_stiffness {
-            if let Some(h) = shape.patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star) {
-                let c11 = crate::contact::kalker::coefficients(h.a_m / h.b_m, st.poisson_ratio)
-                    .map_or(4.0, |k| k.c11);
-                out.spin_stiffness_nm2 += st.shear_modulus_pa * h.a_m * h.b_m * c11 * r * r;
+
+    /// The wheel's loads from the patches' creep `forces` (from [`WheelNormal::forces`] at
+    /// `st`); with `record`, every patch's state appended to it.
+    pub(crate) fn loads(
+        &self,
+        set: &ContactSet,
+        pre: &PatchConstants,
+        st: &WheelState,
+        e_star: f64,
+        forces: &[CreepForces; MAX_CONTACTS],
+        mut record: Option<&mut Vec<PatchContact>>,
+    ) -> WheelLoads {
+        let shape = HertzShape::get();
+        let (kr, sgn) = (st.roller_curvature_per_m, st.sgn);
+        let pre = &pre.0;
+        let z = self.approach_m;
+        let mut out = WheelLoads {
+            approach_m: z,
+            ..Default::default()
+        };
+        let psr = st.yaw_rad;
+        for (i, c) in set.as_slice().iter().enumerate() {
+            let p = &pre[i];
+            let (nn, f) = (self.normal[i], forces[i]);
+            let r = c.rolling_radius_m;
+            let l = st.l0_m + c.lateral_offset_m;
+            let tn = p.sn / p.cs;
+            // Longitudinal contact position on the wheel of a yawed wheelset (0 on a straight
+            // rail only for δ = 0) and inclination β of the normal about the lateral axis.
+            let xc = sgn * r * psr * (l * kr + tn) / (1.0 + r * kr);
+            let beta = sgn * psr * kr * (r * tn - l) / (1.0 + r * kr);
+            let fxl = f.fx_n + nn * p.cs * beta;
+            let fyl = f.fy_n * p.cs - sgn * nn * p.sn;
+            out.fx_n += fxl;
+            out.fy_n += fyl;
+            out.mz_nm += xc * fyl - sgn * l * fxl + f.mz_nm * p.cs;
+            out.fz_n += nn * p.cs + sgn * f.fy_n * p.sn;
+            out.spin_torque_nm += f.fx_n * r;
+            out.largest_patch_torque_nm = out.largest_patch_torque_nm.max((f.fx_n * r).abs());
+            if nn > 0.0 && st.spin_stiffness {
+                // The creep law's Hertz patch and C11 where it prepared them (with the tabulated
+                // Hertz solution, the same function of the same load and curvatures as here).
+                let prepared = &self.prep[i];
+                let patch = prepared.semi_axes_m.or_else(|| {
+                    shape
+                        .patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star)
+                        .map(|h| (h.a_m, h.b_m))
+                });
+                if let Some((a, b)) = patch {
+                    let c11 = match prepared.linear {
+                        Some(l) if prepared.semi_axes_m.is_some() => l.c11,
+                        _ => crate::contact::kalker::coefficients(a / b, st.poisson_ratio)
+                            .map_or(4.0, |k| k.c11),
+                    };
+                    out.spin_stiffness_nm2 += st.shear_modulus_pa * a * b * c11 * r * r;
+                }
+            }
+            if let Some(rec) = record.as_deref_mut() {
+                let hz = if nn > 0.0 {
+                    shape.patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star)
+                } else {
+                    None
+                };
+                rec.push(PatchContact {
+                    contact: *c,
+                    penetration_m: (z - c.gap_m) * p.cs,
+                    a_m: hz.map_or(0.0, |h| h.a_m),
+                    b_m: hz.map_or(0.0, |h| h.b_m),
+                    pmax_pa: hz.map_or(0.0, |h| h.pmax_pa),
+                    longitudinal_position_m: xc,
+                    creep_input: CreepInput {
+                        xi: longitudinal_creepage(st, r, l),
+                        ..self.prep[i].input
+                    },
+                    forces: f,
+                });
             }
         }
-        if let Some(rec) = record.as_deref_mut() {
-            let hz = if nn > 0.0 {
-                shape.patch(0.5 * p.a2, 0.5 * p.b2, nn, e_star)
-            } else {
-                None
-            };
-            rec.push(PatchContact {
-                contact: *c,
-                penetration_m: (z - c.gap_m) * p.cs,
-                a_m: hz.map_or(0.0, |h| h.a_m),
-                b_m: hz.map_or(0.0, |h| h.b_m),
-                pmax_pa: hz.map_or(0.0, |h| h.pmax_pa),
-                longitudinal_position_m: xc,
-                creep_input: inputs[i],
-                forces: f,
-            });
-        }
+        out
     }
-    Ok(out)
 }
 
 /// The two-point split of the statics worked by hand: a right wheel under Q = `q_n` with a
