@@ -1571,6 +1571,21 @@ components:
         status:
           type: string
           enum: [queued]
+        warnings:
+          description: Fields of the spec that have no effect, each with what overrides it (a campaign's submission).
+          type: array
+          items:
+            $ref: '#/components/schemas/SpecWarning'
+    SpecWarning:
+      type: object
+      required: [field, message]
+      description: A field of a campaign spec that does nothing (e.g. a top-level `speed_m_s` where every condition sets its own).
+      properties:
+        field:
+          type: string
+          description: The field as a spec path (`speed_m_s`, `friction`, `rig.curve_radius_m`).
+        message:
+          type: string
     Campaign:
       type: object
       required: [id, runner, status, total_distance_m, distance_done_m, progress, run_seconds, created_at, attempts, cancel_requested]
@@ -1582,6 +1597,11 @@ components:
         spec:
           type: object
           description: The normalised spec (defaults filled in); in lists only with spec=true.
+        warnings:
+          description: Fields of the spec that have no effect, each with what overrides it (GET /campaigns/{id} only).
+          type: array
+          items:
+            $ref: '#/components/schemas/SpecWarning'
         status:
           $ref: '#/components/schemas/Status'
         total_distance_m:
@@ -1620,8 +1640,8 @@ components:
         cancel_requested:
           type: boolean
         sweep_id:
-          type: [integer, 'null']
-          description: The sweep this campaign is a member of (GET /sweeps/{id}); null when submitted alone.
+          type: integer
+          description: The sweep this campaign is a member of (GET /sweeps/{id}); absent when the campaign was submitted alone.
     EndReason:
       type: [string, 'null']
       description: |
@@ -1997,10 +2017,10 @@ components:
         creep:
           $ref: '#/components/schemas/CreepLaw'
         curve_radius_m:
-          description: '|R| ≥ 50 m; positive to the left.'
+          description: '50 m ≤ |R| ≤ 1 000 000 m; positive to the left.'
           oneOf:
-            - {type: number, minimum: 50, maximum: 1.0e+300}
-            - {type: number, minimum: -1.0e+300, maximum: -50}
+            - {type: number, minimum: 50, maximum: 1000000}
+            - {type: number, minimum: -1000000, maximum: -50}
         cant_mm: {type: number, minimum: 0, maximum: 200}
         speed_m_s: {type: number, minimum: 0.1, maximum: 150}
         friction: {type: [number, 'null'], minimum: 0.001, maximum: 2}

@@ -248,6 +248,11 @@ fn validation_names_fields() {
             r#"{"contact": {"fastsim_grid": [1, 81]}}"#,
             "contact.fastsim_grid",
         ),
+        // |R| ≤ 1 000 000 m (dynamics::model::MAX_CURVE_RADIUS_M), as the curving analysis.
+        (
+            r#"{"conditions": [{"share": 1.0, "curve_radius_m": -2e6}]}"#,
+            "conditions[0].curve_radius_m",
+        ),
         (
             r#"{"contact": {"flange_lubrication": {"friction": 0.1, "wear_factor": 0.0}}}"#,
             "contact.flange_lubrication.wear_factor",

@@ -334,6 +334,17 @@ async fn cli_and_http_answer_like_the_library() {
             r#"{"curve_radius_m": 5, "speed_m_s": 20}"#,
             "curve_radius_m",
         ),
+        // Beyond api/openapi.yaml's ±1 000 000 m (straight track has no radius).
+        (
+            "curving",
+            r#"{"curve_radius_m": -1e300, "speed_m_s": 20}"#,
+            "curve_radius_m",
+        ),
+        (
+            "curving",
+            r#"{"curve_radius_m": 1000001, "speed_m_s": 20}"#,
+            "curve_radius_m",
+        ),
         (
             "curving",
             r#"{"curve_radius_m": 500, "speed_m_s": 20, "cant_mm": -10}"#,

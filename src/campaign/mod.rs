@@ -34,4 +34,4 @@ pub use limits::{LimitCrossing, LimitName, LimitProfile, Limits};
 pub use outputs::{DepthCurve, History, ProfileEntry, StepMetrics, WearDistribution, Wheels, history_csv};
 pub use run::{Checkpoint, Control, EndStatus, RunEnd, StepOutput, run};
 pub use sides::{Sides, Support};
-pub use spec::{CampaignSpec, Condition, ValidatedSpec};
+pub use spec::{CampaignSpec, Condition, SpecWarning, ValidatedSpec};

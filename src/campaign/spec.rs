@@ -528,12 +528,7 @@ fn track_of(radius: Option<f64>, cant_mm: f64, gauge_m: f64, field: &str) -> Res
             Ok(Track::Tangent)
         }
         Some(r) => {
-            if !(r.is_finite() && r.abs() >= 50.0) {
-                return Err(FieldError::new(
-                    format!("{field}curve_radius_m"),
-                    format!("must be finite with |R| ≥ 50 m, got {}", Num(r)),
-                ));
-            }
+            crate::dynamics::model::check_curve_radius(&format!("{field}curve_radius_m"), r)?;
             let cant_rad = (cant_mm * 1e-3 / (gauge_m + 0.07)).asin() * r.signum();
             Ok(Track::Curve {
                 radius_m: r,
@@ -543,7 +538,93 @@ fn track_of(radius: Option<f64>, cant_mm: f64, gauge_m: f64, field: &str) -> Res
     }
 }
 
+/// A field of a campaign spec that has no effect on the campaign, and what overrides it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SpecWarning {
+    /// The field, as a spec path (`speed_m_s`, `friction`, `rig.curve_radius_m`).
+    pub field: String,
+    /// What overrides it.
+    pub message: String,
+}
+
 impl CampaignSpec {
+    /// The top-level fields this spec sets that every one of its `conditions` overrides, so
+    /// that they do nothing: `speed_m_s` (set: other than the default 52 m/s) where every
+    /// condition sets its own speed, `friction` (set: not null) where every condition sets its
+    /// own, and a track rig's curve (`rig.curve_radius_m` or `rig.cant_mm` set) where every
+    /// condition sets its own radius or cant. None without `conditions`.
+    pub fn warnings(&self) -> Vec<SpecWarning> {
+        let Some(list) = self.conditions.as_ref().filter(|l| !l.is_empty()) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        if self.speed_m_s != d_speed() && list.iter().all(|c| c.speed_m_s.is_some()) {
+            out.push(SpecWarning {
+                field: "speed_m_s".into(),
+                message: format!(
+                    "{} m/s is not used: every condition sets its own conditions[i].speed_m_s",
+                    Num(self.speed_m_s)
+                ),
+            });
+        }
+        if let Some(f) = self.friction
+            && list.iter().all(|c| c.friction.is_some())
+        {
+            out.push(SpecWarning {
+                field: "friction".into(),
+                message: format!(
+                    "{} is not used: every condition sets its own conditions[i].friction",
+                    Num(f)
+                ),
+            });
+        }
+        if let RigSpec::Track {
+            curve_radius_m,
+            cant_mm,
+            ..
+        } = self.rig
+            && (curve_radius_m.is_some() || cant_mm != 0.0)
+            && list
+                .iter()
+                .all(|c| c.curve_radius_m.is_some() || c.cant_mm.is_some())
+        {
+            let field = if curve_radius_m.is_some() {
+                "rig.curve_radius_m"
+            } else {
+                "rig.cant_mm"
+            };
+            out.push(SpecWarning {
+                field: field.into(),
+                message: "the rig's curve is not used: every condition sets its own conditions[i].curve_radius_m or cant_mm"
+                    .into(),
+            });
+        }
+        out
+    }
+
+    /// The spec as it runs: the fields of [`CampaignSpec::warnings`] back at their defaults, so
+    /// that two specs that differ only in fields without effect are equal.
+    pub fn effective(&self) -> CampaignSpec {
+        let mut s = self.clone();
+        for w in self.warnings() {
+            match w.field.as_str() {
+                "speed_m_s" => s.speed_m_s = d_speed(),
+                "friction" => s.friction = None,
+                _ => {
+                    if let RigSpec::Track {
+                        curve_radius_m,
+                        cant_mm,
+                        ..
+                    } = &mut s.rig
+                    {
+                        *curve_radius_m = None;
+                        *cant_mm = 0.0;
+                    }
+                }
+            }
+        }
+        s
+    }
     /// Total running distance, m.
     pub fn total_distance_m(&self) -> f64 {
         self.distance_m

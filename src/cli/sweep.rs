@@ -219,6 +219,12 @@ pub fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
         |(_, n)| n,
     )
     .map_err(in_flags)?;
+    let effective: Vec<Value> = specs
+        .iter()
+        .map(|(s, n)| serde_json::to_value(s.effective()).unwrap_or_else(|_| n.clone()))
+        .collect();
+    let warnings: Vec<_> = specs.iter().map(|(s, _)| s.warnings()).collect();
+    sweep::check_effect(&plan, &effective, &warnings).map_err(in_flags)?;
     let out = &args.out;
     prepare_out(
         out,

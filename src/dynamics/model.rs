@@ -21,6 +21,31 @@ use crate::FieldError;
 use crate::contact::{FlangeLubrication, PatchFriction};
 use crate::error::check_range;
 
+/// Smallest curve radius |R| a curve may have, m: below a tram's tightest curves.
+pub const MIN_CURVE_RADIUS_M: f64 = 50.0;
+/// Largest curve radius |R| a curve may have, m: 1 000 km, a curvature of 1e-6 /m, a
+/// thousandth of a 1 000 m curve's and far below what a track survey resolves; straight track
+/// is `Tangent`.
+pub const MAX_CURVE_RADIUS_M: f64 = 1.0e6;
+
+/// Check a curve radius (m, signed): finite, MIN_CURVE_RADIUS_M ≤ |R| ≤ MAX_CURVE_RADIUS_M. The
+/// error names `field`.
+pub fn check_curve_radius(field: &str, radius_m: f64) -> Result<f64, FieldError> {
+    if radius_m.is_finite() && (MIN_CURVE_RADIUS_M..=MAX_CURVE_RADIUS_M).contains(&radius_m.abs()) {
+        Ok(radius_m)
+    } else {
+        Err(FieldError::new(
+            field,
+            format!(
+                "must be finite with {} m ≤ |R| ≤ {} m (straight track has no radius), got {}",
+                crate::error::Num(MIN_CURVE_RADIUS_M),
+                crate::error::Num(MAX_CURVE_RADIUS_M),
+                crate::error::Num(radius_m)
+            ),
+        ))
+    }
+}
+
 /// What the wheels run on.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]

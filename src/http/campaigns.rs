@@ -201,8 +201,10 @@ async fn submit(
     ApiJson(spec): ApiJson<serde_json::Value>,
 ) -> Result<Response, ApiError> {
     let runner = st.shared.runner.clone();
-    let valid = run_blocking("campaign validation", move || {
-        runner.validate(&spec).map_err(ApiError::from)
+    let (valid, warnings) = run_blocking("campaign validation", move || {
+        let valid = runner.validate(&spec).map_err(ApiError::from)?;
+        let warnings = runner.warnings(&valid.spec);
+        Ok::<_, ApiError>((valid, warnings))
     })
     .await?;
     let id = st
@@ -215,7 +217,7 @@ async fn submit(
     Ok((
         StatusCode::ACCEPTED,
         [(header::LOCATION, location)],
-        Json(json!({"id": id, "status": "queued"})),
+        Json(json!({"id": id, "status": "queued", "warnings": warnings})),
     )
         .into_response())
 }
@@ -269,7 +271,10 @@ async fn show(
 ) -> Result<Response, ApiError> {
     let id = parse_id(&path_param(id)?)?;
     let c = st.shared.store.get(id).await?.ok_or_else(|| not_found(id))?;
-    Ok(Json(c).into_response())
+    let warnings = st.shared.runner.warnings(&c.spec);
+    let mut v = serde_json::to_value(c).map_err(|e| ApiError::internal(&format!("campaign {id}: {e}")))?;
+    v["warnings"] = json!(warnings);
+    Ok(Json(v).into_response())
 }
 
 async fn history(

@@ -81,6 +81,9 @@ async fn submit(State(st): State<AppState>, ApiJson(body): ApiJson<Value>) -> Re
         let threads = 1 + more.as_ref().map_or(0, |p| p.num_permits());
         let valid = sweep::validate_members(&plan, threads, |spec| runner.validate(spec), |v| &v.spec)?;
         drop(more);
+        let effective: Vec<_> = valid.iter().map(|v| runner.effective(&v.spec)).collect();
+        let warnings: Vec<_> = valid.iter().map(|v| runner.warnings(&v.spec)).collect();
+        sweep::check_effect(&plan, &effective, &warnings)?;
         let mut bytes = 0usize;
         let mut members = Vec::with_capacity(valid.len());
         for (m, v) in plan.members.iter().zip(valid) {

@@ -150,8 +150,9 @@ pub struct Campaign {
     pub attempts: i64,
     /// Whether a cancel was requested.
     pub cancel_requested: bool,
-    /// The sweep this campaign is a member of (`GET /sweeps/{id}`); null for a campaign
-    /// submitted alone.
+    /// The sweep this campaign is a member of (`GET /sweeps/{id}`); absent for a campaign
+    /// submitted alone (not null: a reference to no sweep is no reference).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sweep_id: Option<i64>,
 }
 

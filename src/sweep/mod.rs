@@ -428,6 +428,56 @@ where
     Ok(out)
 }
 
+/// Refuse a sweep whose varied field changes nothing: two members whose effective specs are
+/// equal (`effective[k]`, the runner's spec as it runs: [`crate::worker::runner::CampaignRunner::effective`])
+/// are the same campaign run twice. The error names `vary[i].path`: on a grid, the entry in
+/// which the two members differ (the first such entry that `warnings[k]`, the member's fields
+/// without effect, names, else the first); on a zip, the first entry a warning names, else
+/// the first. The message names the two members and what overrides the field.
+pub fn check_effect(
+    plan: &Plan,
+    effective: &[Value],
+    warnings: &[Vec<crate::campaign::SpecWarning>],
+) -> Result<(), FieldError> {
+    let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for (k, e) in effective.iter().enumerate() {
+        let Some(&a) = seen.get(&e.to_string()) else {
+            seen.insert(e.to_string(), k);
+            continue;
+        };
+        let (ma, mb) = (&plan.members[a], &plan.members[k]);
+        let differing: Vec<usize> = match plan.mode {
+            Mode::Grid => (0..plan.paths.len())
+                .filter(|&i| ma.choice.get(i) != mb.choice.get(i))
+                .collect(),
+            Mode::Zip => (0..plan.paths.len()).collect(),
+        };
+        let warned = |i: &usize| {
+            warnings
+                .get(k)
+                .and_then(|w| w.iter().find(|w| plan.paths[*i].relates_to_field(&w.field)))
+        };
+        let i = differing
+            .iter()
+            .copied()
+            .find(|i| warned(i).is_some())
+            .or(differing.first().copied())
+            .unwrap_or(0);
+        let why = warned(&i).map_or_else(
+            || "their specs are the same once resolved".to_string(),
+            |w| format!("{}: {}", w.field, w.message),
+        );
+        return Err(FieldError::new(
+            format!("vary[{i}].path"),
+            format!(
+                "varying {} changes nothing: members {a} and {k} would run the same campaign ({why})",
+                plan.paths[i]
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -46,6 +46,17 @@ impl CampaignRunner for PhysicsRunner {
         })
     }
 
+    fn warnings(&self, spec: &serde_json::Value) -> Vec<campaign::SpecWarning> {
+        parse(spec).map(|s| s.warnings()).unwrap_or_default()
+    }
+
+    fn effective(&self, spec: &serde_json::Value) -> serde_json::Value {
+        parse(spec)
+            .ok()
+            .and_then(|s| serde_json::to_value(s.effective()).ok())
+            .unwrap_or_else(|| spec.clone())
+    }
+
     fn run(
         &self,
         spec: &ValidSpec,

@@ -36,6 +36,20 @@ pub trait CampaignRunner: Send + Sync + 'static {
         sink: &mut dyn FnMut(StepOutput) -> Control,
         cancel: &AtomicBool,
     ) -> Result<RunEnd, RunError>;
+
+    /// The fields of a normalised spec (from `validate`) that have no effect on the campaign,
+    /// each with what overrides it (e.g. a top-level speed that every condition sets its own
+    /// of). None by default.
+    fn warnings(&self, spec: &serde_json::Value) -> Vec<crate::campaign::SpecWarning> {
+        let _ = spec;
+        Vec::new()
+    }
+
+    /// A normalised spec as it runs, with the fields of `warnings` at their defaults: two specs
+    /// with the same effective spec are the same campaign. The spec itself by default.
+    fn effective(&self, spec: &serde_json::Value) -> serde_json::Value {
+        spec.clone()
+    }
 }
 
 /// A spec accepted by [`CampaignRunner::validate`]: the normalised JSON stored with the campaign

@@ -137,15 +137,7 @@ impl CurvingRequest {
 
     /// Check the fields (errors name them).
     pub fn validate(&self) -> Result<(), FieldError> {
-        if !(self.curve_radius_m.is_finite() && self.curve_radius_m.abs() >= 50.0) {
-            return Err(FieldError::new(
-                "curve_radius_m",
-                format!(
-                    "must be finite with |R| ≥ 50 m, got {}",
-                    crate::error::Num(self.curve_radius_m)
-                ),
-            ));
-        }
+        crate::dynamics::model::check_curve_radius("curve_radius_m", self.curve_radius_m)?;
         check_range("cant_mm", self.cant_mm, 0.0, 200.0, "mm")?;
         check_range("speed_m_s", self.speed_m_s, 0.1, 150.0, "m/s")?;
         check_range("duration_s", self.duration_s, 1.0, CURVING_MAX_S, "s")?;
