@@ -476,8 +476,9 @@ impl<G: WheelRailGeometry, C: CreepForceLaw> Model<G, C> {
             first = false;
             Ok::<_, DynamicsError>(t)
         })?;
+        // `forces` are the last evaluation's, which `free_spin::solve` makes at the radius it
+        // returns.
         let r_e = spin.radius_m;
-        at(r_e, &mut forces)?;
         let mut recs: Option<[Vec<PatchContact>; 2]> = record.as_ref().map(|_| [Vec::new(), Vec::new()]);
         let (rl, rr) = match recs.as_mut() {
             Some([a, b]) => (Some(a), Some(b)),

@@ -441,10 +441,10 @@ pub fn check_effect(
 ) -> Result<(), FieldError> {
     let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     for (k, e) in effective.iter().enumerate() {
-        let Some(&a) = seen.get(&e.to_string()) else {
-            seen.insert(e.to_string(), k);
+        let a = *seen.entry(e.to_string()).or_insert(k);
+        if a == k {
             continue;
-        };
+        }
         let (ma, mb) = (&plan.members[a], &plan.members[k]);
         let differing: Vec<usize> = match plan.mode {
             Mode::Grid => (0..plan.paths.len())
