@@ -263,8 +263,33 @@ pub fn curved_laws(ctx: &Context) -> Comparison {
     c
 }
 
+/// Distance over which the self-convergence studies compare Sd's loss, km (at most; less
+/// where a run ends sooner).
+const SD_LOSS_KM: f64 = 10_000.0;
+
+/// The left wheel's Sd lost in the first `km` of `r`, mm (linear between its steps).
+fn sd_lost(r: &Run, km: f64) -> f64 {
+    let sd0 = r.steps.first().map_or(f64::NAN, |s| s.3);
+    let at = r
+        .steps
+        .windows(2)
+        .find(|w| w[1].0 >= km)
+        .map(|w| {
+            let t = if w[1].0 > w[0].0 {
+                (km - w[0].0) / (w[1].0 - w[0].0)
+            } else {
+                1.0
+            };
+            w[0].3 + t * (w[1].3 - w[0].3)
+        })
+        .or_else(|| r.steps.last().map(|s| s.3))
+        .unwrap_or(f64::NAN);
+    sd0 - at
+}
+
 /// A self-convergence study: `variants` (row id, label, spec) run to their end, the first the
-/// reference; each other's end distance within `tol` of the reference's. A figure of the left
+/// reference; each other's end distance, and its left wheel's Sd lost in the first 10 000 km
+/// (or up to the shortest run's end), within `tol` of the reference's. A figure of the left
 /// wheel's Sd against distance, named after the comparison.
 pub fn self_convergence(
     ctx: &Context,
@@ -285,11 +310,36 @@ pub fn self_convergence(
             return;
         }
     };
+    // Sd's loss over the same distance in every run: the first 10 000 km, or less where a
+    // run ends sooner.
+    let sd_km = runs
+        .iter()
+        .filter_map(|r| r.2.as_ref().ok().map(|r| r.distance_km))
+        .fold(SD_LOSS_KM, f64::min);
+    let fine_sd = runs[0].2.as_ref().ok().map(|r| sd_lost(r, sd_km));
     let mut series = Vec::new();
     for (k, (id, label, r)) in runs.iter().enumerate() {
         match r {
             Err(e) => c.row(id, (*label).clone(), e.clone(), "—", src.clone(), "—", "—", false),
             Ok(r) => {
+                if k > 0
+                    && let Some(fine_sd) = fine_sd
+                {
+                    let sd = sd_lost(r, sd_km);
+                    c.row(
+                        &format!("{id}_sd"),
+                        format!(
+                            "Sd lost on the left wheel in the first {} km at {label}, mm",
+                            f(sd_km, 0)
+                        ),
+                        f(sd, 2),
+                        format!("{} ({})", f(fine_sd, 2), variants[0].1),
+                        src.clone(),
+                        format!("{} %", f(tol * 100.0, 0)),
+                        tol_source,
+                        fine_sd > 0.0 && (sd / fine_sd - 1.0).abs() <= tol,
+                    );
+                }
                 if k > 0 {
                     c.row(
                         id,
@@ -324,26 +374,32 @@ pub fn self_convergence(
 
 const REPRO: &str = "docs/campaigns.md: the curved line is reproducible to ±4 %";
 
-/// The curved line's distance to its re-profiling limit at step depths 0.05, 0.1 (shipped) and
-/// 0.2 mm: each within 5 % of the finest.
+/// The curved line's distance to its re-profiling limit and Sd's loss at step depths 0.025,
+/// 0.05, 0.1 (shipped) and 0.2 mm: each within 5 % of the finest.
 pub fn step_convergence(ctx: &Context) -> Comparison {
     let mut c = Comparison::new(
         "step_convergence",
         "Curved line: convergence in the step depth",
         "`examples/curved-line-100000km.json` (dry, runs to its qR limit) with \
-         `wear.max_depth_per_step_mm` 0.05, 0.1 (shipped) and 0.2: the distance at which it \
-         ends. The finest step is the reference; the tolerance is the line's reproducibility \
+         `wear.max_depth_per_step_mm` 0.025, 0.05, 0.1 (shipped) and 0.2: the distance at \
+         which it ends and the flange thickness Sd lost in the first 10 000 km. The finest \
+         step is the reference; the tolerance is the line's reproducibility \
          (docs/campaigns.md: ±4 % between codes that differ only in rounding), rounded up to 5 %.",
     );
     let label = |d: f64| format!("{d} mm per step");
     if ctx.quick {
-        for d in [0.1, 0.2] {
-            c.not_run(
-                &format!("depth_{d}"),
-                format!("distance to the limit at {}", label(d)),
-                format!("railwear at {} (self-convergence)", label(0.05)),
-                "long; not run with --quick",
-            );
+        for d in STEPS[1..].iter() {
+            for (suffix, what) in [
+                ("_sd", "Sd lost in the first 10000 km"),
+                ("", "distance to the limit"),
+            ] {
+                c.not_run(
+                    &format!("depth_{d}{suffix}"),
+                    format!("{what} at {}", label(*d)),
+                    format!("railwear at {} (self-convergence)", label(STEPS[0])),
+                    "long; not run with --quick",
+                );
+            }
         }
         return c;
     }
@@ -351,9 +407,12 @@ pub fn step_convergence(ctx: &Context) -> Comparison {
     c
 }
 
+/// The step depths of the step study, mm, the finest (the reference) first.
+const STEPS: [f64; 4] = [0.025, 0.05, 0.1, 0.2];
+
 /// The step-depth study's (row id, label, spec), the finest first.
 fn step_variants() -> Vec<(String, String, CampaignSpec)> {
-    [0.05, 0.1, 0.2]
+    STEPS
         .iter()
         .map(|&d| {
             let mut s = spec(CURVED);
@@ -371,20 +430,26 @@ pub fn grid_convergence(ctx: &Context) -> Comparison {
         "Curved line: convergence in the FASTSIM grid",
         "`examples/curved-line-100000km.json` (dry, runs to its qR limit) with \
          `contact.fastsim_grid` 161 × 49, 81 × 25 (shipped) and 41 × 13, the grid on which each \
-         patch's wear is distributed: the distance at which it ends. The finest grid is the \
-         reference; the tolerance is the line's reproducibility rounded up to 5 %.",
+         patch's wear is distributed: the distance at which it ends and the flange thickness Sd \
+         lost in the first 10 000 km. The finest grid is the reference; the tolerance is the \
+         line's reproducibility rounded up to 5 %.",
     );
     let grids = GRIDS;
     let label = |g: [usize; 2]| format!("a {} × {} grid", g[0], g[1]);
     let id = |g: [usize; 2]| format!("grid_{}x{}", g[0], g[1]);
     if ctx.quick {
         for g in &grids[1..] {
-            c.not_run(
-                &id(*g),
-                format!("distance to the limit at {}", label(*g)),
-                format!("railwear at {} (self-convergence)", label(grids[0])),
-                "long; not run with --quick",
-            );
+            for (suffix, what) in [
+                ("_sd", "Sd lost in the first 10000 km"),
+                ("", "distance to the limit"),
+            ] {
+                c.not_run(
+                    &format!("{}{suffix}", id(*g)),
+                    format!("{what} at {}", label(*g)),
+                    format!("railwear at {} (self-convergence)", label(grids[0])),
+                    "long; not run with --quick",
+                );
+            }
         }
         return c;
     }
@@ -443,10 +508,16 @@ mod tests {
         let st: Vec<(&str, Status)> = c.rows.iter().map(|r| (r.id.as_str(), r.status)).collect();
         assert_eq!(
             st,
-            [("study/same", Status::Pass), ("study/tenth", Status::Fail)],
+            [
+                ("study/same_sd", Status::Pass),
+                ("study/same", Status::Pass),
+                ("study/tenth_sd", Status::Fail),
+                ("study/tenth", Status::Fail)
+            ],
             "{:?}",
             c.rows
         );
+        assert_eq!(c.rows[1].railwear, c.rows[1].reference.split(' ').next().unwrap());
         assert_eq!(c.rows[0].railwear, c.rows[0].reference.split(' ').next().unwrap());
         assert_eq!(c.figures.len(), 1);
         assert_eq!(c.figures[0].series.len(), 3);
