@@ -372,6 +372,22 @@ pub fn self_convergence(
     });
 }
 
+/// A self-convergence study's two rows for one variant (Sd's loss, then the end distance),
+/// listed as not run by `--quick`.
+fn not_run_study_rows(c: &mut Comparison, id: &str, label: &str, reference: &str) {
+    for (suffix, what) in [
+        ("_sd", "Sd lost in the first 10000 km"),
+        ("", "distance to the limit"),
+    ] {
+        c.not_run(
+            &format!("{id}{suffix}"),
+            format!("{what} at {label}"),
+            format!("railwear at {reference} (self-convergence)"),
+            "long; not run with --quick",
+        );
+    }
+}
+
 const REPRO: &str = "docs/campaigns.md: the curved line is reproducible to ±4 %";
 
 /// The curved line's distance to its re-profiling limit and Sd's loss at step depths 0.025,
@@ -389,17 +405,7 @@ pub fn step_convergence(ctx: &Context) -> Comparison {
     let label = |d: f64| format!("{d} mm per step");
     if ctx.quick {
         for d in STEPS[1..].iter() {
-            for (suffix, what) in [
-                ("_sd", "Sd lost in the first 10000 km"),
-                ("", "distance to the limit"),
-            ] {
-                c.not_run(
-                    &format!("depth_{d}{suffix}"),
-                    format!("{what} at {}", label(*d)),
-                    format!("railwear at {} (self-convergence)", label(STEPS[0])),
-                    "long; not run with --quick",
-                );
-            }
+            not_run_study_rows(&mut c, &format!("depth_{d}"), &label(*d), &label(STEPS[0]));
         }
         return c;
     }
@@ -439,17 +445,7 @@ pub fn grid_convergence(ctx: &Context) -> Comparison {
     let id = |g: [usize; 2]| format!("grid_{}x{}", g[0], g[1]);
     if ctx.quick {
         for g in &grids[1..] {
-            for (suffix, what) in [
-                ("_sd", "Sd lost in the first 10000 km"),
-                ("", "distance to the limit"),
-            ] {
-                c.not_run(
-                    &format!("{}{suffix}", id(*g)),
-                    format!("{what} at {}", label(*g)),
-                    format!("railwear at {} (self-convergence)", label(grids[0])),
-                    "long; not run with --quick",
-                );
-            }
+            not_run_study_rows(&mut c, &id(*g), &label(*g), &label(grids[0]));
         }
         return c;
     }
