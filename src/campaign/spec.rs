@@ -353,7 +353,8 @@ fn d_max_steps() -> u32 {
 pub struct SimulationSettings {
     /// Simulated running per step and condition whose wear is recorded, s (default 1). Each
     /// condition's track runs on from update to update, so successive updates record
-    /// successive stretches: the curved-line examples record 0.5 s (docs/campaigns.md).
+    /// successive stretches: the dry curved-line example records 0.2 s, which gives the 0.5 s
+    /// window's answer at half the CPU (docs/campaigns.md, "The recorded window").
     #[serde(default = "d_time")]
     pub time_per_step_s: f64,
     /// Running before recording starts at a cold start (the first update: the transient from
