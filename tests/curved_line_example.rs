@@ -16,8 +16,8 @@ use railwear::campaign::{CampaignSpec, Control, EndStatus, LimitName, run};
 
 const DRY: &str = include_str!("../examples/curved-line-100000km.json");
 
-/// Sd and qR lost by the left and right wheels by the last update within 10 000 km, mm.
-struct Losses {
+/// Sd and qR of the left and right wheels at one update, mm.
+struct Measures {
     sd: [f64; 2],
     qr: [f64; 2],
 }
@@ -30,14 +30,14 @@ fn the_curved_line_keeps_its_answer_at_the_shipped_window() {
         "the window this test was measured for"
     );
     let cancel = AtomicBool::new(false);
-    let mut first: Option<Losses> = None;
-    let mut at_10k: Option<Losses> = None;
+    let mut first: Option<Measures> = None;
+    let mut at_10k: Option<Measures> = None;
     let end = run(
         &spec,
         None,
         &mut |s| {
             let w = &s.metrics.wheels;
-            let now = Losses {
+            let now = Measures {
                 // NaN where a measure is missing: the comparisons below then fail.
                 sd: [w.left.sd_mm, w.right.sd_mm].map(|v| v.unwrap_or(f64::NAN)),
                 qr: [w.left.qr_mm, w.right.qr_mm].map(|v| v.unwrap_or(f64::NAN)),
